@@ -1,0 +1,98 @@
+"""Command line:  python -m pmps CASE.yaml [--out DIR] [--set KEY=VALUE ...] [PETSc options]
+
+    mpirun -n 2 python -m pmps cases/hydrostatic.yaml --set time.end=0.5 -ppe_ksp_monitor
+    python -m pmps keys            # the case-file reference
+    python -m pmps check CASE.yaml # validate a case and print its particle counts
+
+Options that start with a single dash and are not pmps's own go to PETSc.  A bad case
+prints one line naming the key and exits with status 2; nothing is written.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+
+def _parser():
+    ap = argparse.ArgumentParser(
+        prog="pmps", description="Parallel MPS solver for free-surface flow.",
+        epilog="Other options starting with '-' are PETSc options, e.g. -ppe_ksp_monitor "
+               "-ppe_pc_type gamg.  'python -m pmps keys' prints the case-file reference.")
+    ap.add_argument("case", help="case file (YAML), or 'keys' / 'check CASE'")
+    ap.add_argument("--out", help="run directory (default runs/<case name>)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a case key, e.g. --set time.end=0.5 (repeatable)")
+    ap.add_argument("--quiet", action="store_true", help="no progress lines")
+    ap.add_argument("--debug", action="store_true", help="full tracebacks on errors")
+    return ap
+
+
+def main(argv=None):
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["keys"]:
+        from .case import reference
+        print(reference())
+        return 0
+    check = argv[:1] == ["check"]
+    if check:
+        argv = argv[1:]
+    args, rest = _parser().parse_known_args(argv)
+    stray = [a for a in rest if not a.startswith("-")]
+    from .case import CaseError, load
+    from . import ppe
+    ppe.init_petsc(rest)   # before anything imports PETSc
+    from .parallel import Distributor
+    dist = Distributor()
+    root = dist.rank == 0
+    try:
+        if stray:
+            raise CaseError(f"unexpected argument {stray[0]!r} (PETSc options start with '-')")
+        case = load(args.case, args.set)
+        from . import geometry
+        x, kind = geometry.generate(case)   # geometry errors are case errors too
+    except CaseError as e:
+        if root:
+            print(f"pmps: case error: {e}", file=sys.stderr)
+        return 2
+    if check:
+        if root:
+            import numpy as np
+            counts = {k: int((kind == i).sum()) for i, k in enumerate(("fluid", "wall", "dummy"))}
+            print(f"pmps: {args.case} is valid: d = {case.dim}, l0 = {case.l0} m, particles {counts}")
+        return 0
+    from .run import COLLECTIVE_ERRORS, Run
+    dist.axis = case.parallel.axis
+    out = args.out or os.path.join("runs", case.name)
+    try:
+        run = Run(case, out, dist, quiet=args.quiet)
+        if root and not args.quiet:
+            n = run.n_initial
+            print(f"pmps: {case.name}: {n['fluid']} fluid, {n['wall']} wall, {n['dummy']} dummy "
+                  f"particles on {dist.size} rank(s), to t = {case.time.end:g} s -> {out}", flush=True)
+        run.run()
+    except COLLECTIVE_ERRORS as e:
+        if root:
+            print(f"pmps: run stopped: {e}", file=sys.stderr)
+            print(f"pmps: what was written so far is in {out}", file=sys.stderr)
+        if args.debug:
+            raise
+        return 1
+    except Exception:
+        import traceback
+        traceback.print_exc()
+        sys.stderr.flush()
+        if dist.size > 1:
+            dist.abort(1)
+        return 1
+    if root and not args.quiet:
+        s = run.summary_cache if hasattr(run, "summary_cache") else None
+        st = run.stepper
+        print(f"pmps: done: {st.step_count} steps to t = {st.t:.4g} s in {run.wall_time:.1f} s "
+              f"(mean PPE iterations {sum(st.ppe_iterations) / max(1, len(st.ppe_iterations)):.1f}); "
+              f"output in {out}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

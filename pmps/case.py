@@ -1,0 +1,581 @@
+"""Case files: the YAML schema, its validation, and the frozen dataclasses a run is built from.
+
+Every key of a case file is declared once, in :data:`SCHEMA`, with its type, default,
+unit and meaning; :func:`load` validates a file against it and :func:`reference`
+prints the documentation (``python -m pmps keys``). All quantities are SI.
+
+A bad case raises :class:`CaseError` whose message names the key (``time.end``,
+``walls[1].points``) and what was expected; the command line prints it on one line
+and exits with status 2 before anything is written.
+"""
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import yaml
+
+
+class CaseError(ValueError):
+    """A case file (or an override) that does not satisfy the schema."""
+
+
+# ---------------------------------------------------------------------------
+# The schema.  Each leaf is  Key(type, default, doc).  REQUIRED marks keys with no
+# default.  Types: 'float', 'float+' (> 0), 'float0+' (>= 0), 'int+', 'int0+', 'bool',
+# 'str', ('choice', (...)), 'vector' (list of d numbers), 'points' (list of vectors),
+# 'fraction' (0 < x <= 1), 'map' (free mapping of str -> scalar).
+# ---------------------------------------------------------------------------
+REQUIRED = object()
+
+
+@dataclass(frozen=True)
+class Key:
+    type: Any
+    default: Any
+    doc: str
+
+
+@dataclass(frozen=True)
+class Section:
+    keys: dict
+    doc: str
+    # a list of such mappings (fluid blocks, walls, probes) when True
+    many: bool = False
+
+
+WALL_TYPES = ("rectangle", "polyline")
+
+SCHEMA = {
+    "name": Key("str", "case", "Name of the case, used in output and plots."),
+    "domain": Section(
+        {
+            "lower": Key("vector", REQUIRED, "Lower corner of the computational box [m]."),
+            "upper": Key("vector", REQUIRED, "Upper corner of the computational box [m]. "
+                         "Every particle (fluid, wall and dummy rows) must start inside; "
+                         "a particle that leaves it during the run is removed and counted "
+                         "in summary.json (particles_left_domain)."),
+        },
+        "The box that holds every particle. Its length sets the space dimension d.",
+    ),
+    "particles": Section(
+        {
+            "l0": Key("float+", REQUIRED, "Initial particle spacing l0 [m]."),
+        },
+        "Resolution.",
+    ),
+    "fluid": Section(
+        {
+            "lower": Key("vector", REQUIRED, "Lower corner of a block of water [m]."),
+            "upper": Key("vector", REQUIRED, "Upper corner of the block [m]. The block is "
+                         "filled with a square lattice of spacing l0 whose particles sit "
+                         "at cell centres (l0/2 inside each face), so a block of height H "
+                         "holds H/l0 rows."),
+        },
+        "Blocks of fluid at rest at t = 0.",
+        many=True,
+    ),
+    "walls": Section(
+        {
+            "type": Key(("choice", WALL_TYPES), REQUIRED,
+                        "rectangle: a box with the fluid inside; polyline: an open or "
+                        "closed chain of straight segments."),
+            "lower": Key("vector", None, "rectangle: lower corner of the wall surface [m]."),
+            "upper": Key("vector", None, "rectangle: upper corner of the wall surface [m]."),
+            "open_top": Key("bool", False, "rectangle: leave the top side out (an open tank)."),
+            "points": Key("points", None, "polyline: vertices of the wall surface [m], at "
+                          "least two."),
+            "fluid_side": Key(("choice", ("left", "right")), "left",
+                              "polyline: the side of the direction of travel on which the "
+                              "fluid lies."),
+        },
+        "Walls. The coordinates are the physical wall surface; pmps places one row of wall "
+        "particles l0/2 behind it (so the first fluid row, l0/2 in front, is l0 away) and, "
+        "for the dummy wall model, rows of dummy particles behind that.",
+        many=True,
+    ),
+    "physics": Section(
+        {
+            "density": Key("float+", 1000.0, "Fluid density rho [kg/m^3]."),
+            "viscosity": Key("float0+", 1.0e-6, "Kinematic viscosity nu [m^2/s]; 0 skips "
+                             "the viscous term entirely."),
+            "gravity": Key("vector", None, "Body force per unit mass [m/s^2]; default "
+                           "-9.81 along the last axis."),
+        },
+        "Physical constants.",
+    ),
+    "scheme": Section(
+        {
+            "kernel": Key(("choice", ("mps", "wendland")), "mps",
+                          "Weight function: mps, w = re/r - 1 (Koshizuka & Oka), or "
+                          "wendland, w = (1 - r/re)^4 (1 + 4 r/re)."),
+            "re_n": Key("float+", 2.1, "Radius for number density and gradient, in units of l0."),
+            "re_lap": Key("float+", 4.0, "Radius for the Laplacian (PPE, viscosity), in units of l0."),
+            "wall_model": Key(("choice", ("dummy",)), "dummy",
+                              "dummy: one wall row in the PPE plus rows of dummy particles "
+                              "behind it that only add number density (original scheme)."),
+            "dummy_rows": Key("int0+", None, "Rows of dummy particles behind each wall row; "
+                              "default ceil(re_lap) - 1, enough to fill re_lap."),
+            "source": Key(("choice", ("original",)), "original",
+                          "PPE source term: original, -(rho/dt^2) (n* - n0)/n0 (eq. 11)."),
+            "relaxation": Key("fraction", 1.0, "Factor on the PPE source term (0 < x <= 1); "
+                              "the Koshizuka group's sample code uses 0.2."),
+            "compressibility": Key("float0+", 0.0, "Artificial compressibility kappa [1/Pa]: "
+                                   "adds kappa rho/dt^2 to the PPE diagonal (as the "
+                                   "Koshizuka sample code does); 0 = off."),
+            "surface_beta": Key("fraction", 0.97, "Free-surface rule: a particle with n* < "
+                                "beta n0 is a surface particle (P = 0) (eq. 24)."),
+            "gradient": Key(("choice", ("original",)), "original",
+                            "Pressure gradient: original, eq. 4 with P_hat_i = min over "
+                            "i and its neighbours."),
+            "clamp_negative": Key("bool", False, "Safeguard: set negative pressures to 0 "
+                                  "before the gradient."),
+            "collision": Key("bool", False, "Safeguard: collision model, pairs closer than "
+                             "collision_distance that approach each other exchange momentum."),
+            "collision_distance": Key("float+", 0.5, "Collision distance, in units of l0."),
+            "restitution": Key("float0+", 0.2, "Coefficient of restitution of the collision model."),
+        },
+        "The numerical scheme and its safeguards (method.md sections 2-5, 8).",
+    ),
+    "time": Section(
+        {
+            "end": Key("float+", REQUIRED, "End time of the run [s]."),
+            "courant": Key("float+", 0.2, "Courant number C: dt <= C l0 / max|u|."),
+            "dt_max": Key("float+", 1.0e-3, "Largest time step [s]."),
+            "dt_min": Key("float+", 1.0e-7, "Smallest time step [s]; a run that needs less "
+                          "stops with an error (it is blowing up)."),
+            "max_speed": Key("float+", None, "Stop with an error when a fluid particle is "
+                             "faster than this [m/s]; default 100 sqrt(g L), L the domain size."),
+        },
+        "Time control.",
+    ),
+    "output": Section(
+        {
+            "interval": Key("float+", 0.1, "Time between frames written to state.h5 [s]."),
+            "probe_interval": Key("float0+", 0.0, "Time between rows of probes.csv [s]; 0 "
+                                  "writes a row every step."),
+            "progress": Key("float0+", 5.0, "Wall-clock seconds between progress lines on "
+                            "rank 0; 0 silences them."),
+        },
+        "What is written into the run directory (see --out).",
+    ),
+    "probes": Section(
+        {
+            "name": Key("str", REQUIRED, "Column header in probes.csv."),
+            "position": Key("vector", REQUIRED, "Where the pressure is read [m]."),
+            "radius": Key("float+", None, "Averaging radius, in units of l0 (default re_n). "
+                          "The probe reads the Shepard average sum_j W_j P_j / sum_j W_j over "
+                          "fluid and wall particles within the radius, W the Wendland "
+                          "weight, like a sensor of finite area."),
+        },
+        "Named points where pressure is recorded in probes.csv [Pa].",
+        many=True,
+    ),
+    "solver": Section(
+        {
+            "prefix": Key("str", "ppe_", "PETSc options prefix of the pressure solver."),
+            "options": Key("map", {}, "PETSc options (without the prefix and dash) used "
+                           "unless given on the command line, e.g. {ksp_rtol: 1.0e-10}. "
+                           "Defaults: ksp_type cg, pc_type hypre, pc_hypre_type boomeramg, "
+                           "ksp_rtol 1e-8."),
+        },
+        "The pressure Poisson solver (PETSc KSP).",
+    ),
+    "parallel": Section(
+        {
+            "axis": Key("int0+", None, "Axis along which ranks own slabs; default: the "
+                        "longest axis of the domain."),
+            "rebalance_every": Key("int0+", 50, "Steps between re-cutting the slabs so each "
+                                   "rank holds the same number of particles; 0 = never."),
+        },
+        "Domain decomposition over MPI ranks.",
+    ),
+}
+
+
+# ---------------------------------------------------------------------------
+# The dataclasses handed to the rest of pmps.
+# ---------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Box:
+    lower: tuple
+    upper: tuple
+
+
+@dataclass(frozen=True)
+class Wall:
+    type: str
+    lower: tuple | None
+    upper: tuple | None
+    open_top: bool
+    points: tuple | None
+    fluid_side: str
+
+
+@dataclass(frozen=True)
+class Physics:
+    density: float
+    viscosity: float
+    gravity: tuple
+
+
+@dataclass(frozen=True)
+class Scheme:
+    kernel: str
+    re_n: float
+    re_lap: float
+    wall_model: str
+    dummy_rows: int
+    source: str
+    relaxation: float
+    compressibility: float
+    surface_beta: float
+    gradient: str
+    clamp_negative: bool
+    collision: bool
+    collision_distance: float
+    restitution: float
+
+
+@dataclass(frozen=True)
+class Time:
+    end: float
+    courant: float
+    dt_max: float
+    dt_min: float
+    max_speed: float
+
+
+@dataclass(frozen=True)
+class Output:
+    interval: float
+    probe_interval: float
+    progress: float
+
+
+@dataclass(frozen=True)
+class Probe:
+    name: str
+    position: tuple
+    radius: float
+
+
+@dataclass(frozen=True)
+class Solver:
+    prefix: str
+    options: dict
+
+
+@dataclass(frozen=True)
+class Parallel:
+    axis: int
+    rebalance_every: int
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    dim: int
+    domain: Box
+    l0: float
+    fluid: tuple
+    walls: tuple
+    physics: Physics
+    scheme: Scheme
+    time: Time
+    output: Output
+    probes: tuple
+    solver: Solver
+    parallel: Parallel
+    source_file: str | None = None
+
+    def to_dict(self) -> dict:
+        """Plain-data form (for summary.json and the HDF5 header)."""
+        return dataclasses.asdict(self)
+
+
+# ---------------------------------------------------------------------------
+# Validation.
+# ---------------------------------------------------------------------------
+def _is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _check_leaf(path, typ, v, dim):
+    def fail(expected):
+        raise CaseError(f"{path}: expected {expected}, got {v!r}")
+
+    if isinstance(typ, tuple) and typ[0] == "choice":
+        if v not in typ[1]:
+            fail("one of " + ", ".join(typ[1]))
+        return v
+    if typ == "str":
+        if not isinstance(v, str) or not v:
+            fail("a non-empty string")
+        return v
+    if typ == "bool":
+        if not isinstance(v, bool):
+            fail("true or false")
+        return v
+    if typ in ("float", "float+", "float0+", "fraction"):
+        if not _is_number(v):
+            fail("a number")
+        v = float(v)
+        if typ == "float+" and not v > 0:
+            fail("a positive number")
+        if typ == "float0+" and not v >= 0:
+            fail("a number >= 0")
+        if typ == "fraction" and not 0 < v <= 1:
+            fail("a number in (0, 1]")
+        return v
+    if typ in ("int+", "int0+"):
+        if not isinstance(v, int) or isinstance(v, bool):
+            fail("a whole number")
+        if typ == "int+" and v < 1:
+            fail("a whole number >= 1")
+        if typ == "int0+" and v < 0:
+            fail("a whole number >= 0")
+        return v
+    if typ == "vector":
+        if not isinstance(v, (list, tuple)) or not all(_is_number(c) for c in v):
+            fail("a list of numbers")
+        if dim is not None and len(v) != dim:
+            fail(f"a list of {dim} numbers (the dimension of domain)")
+        return tuple(float(c) for c in v)
+    if typ == "points":
+        if not isinstance(v, (list, tuple)) or len(v) < 2:
+            fail("a list of at least two points")
+        return tuple(_check_leaf(f"{path}[{k}]", "vector", p, dim) for k, p in enumerate(v))
+    if typ == "map":
+        if not isinstance(v, dict):
+            fail("a mapping")
+        for k, x in v.items():
+            if not isinstance(k, str) or not (isinstance(x, (str, int, float, bool)) or x is None):
+                raise CaseError(f"{path}.{k}: expected a scalar PETSc option value, got {x!r}")
+        return dict(v)
+    raise AssertionError(typ)
+
+
+def _check_mapping(path, section, raw, dim):
+    if raw is None:
+        raw = {}
+    if not isinstance(raw, dict):
+        raise CaseError(f"{path}: expected a mapping of keys, got {raw!r}")
+    for k in raw:
+        if k not in section.keys:
+            raise CaseError(f"{path}.{k}: unknown key (expected one of: "
+                            + ", ".join(section.keys) + ")")
+    out = {}
+    for k, key in section.keys.items():
+        if k in raw and raw[k] is not None:
+            out[k] = _check_leaf(f"{path}.{k}", key.type, raw[k], dim)
+        elif key.default is REQUIRED:
+            raise CaseError(f"{path}.{k}: missing (required: {key.doc})")
+        else:
+            out[k] = copy.deepcopy(key.default)
+    return out
+
+
+def _section(name, raw, dim):
+    spec = SCHEMA[name]
+    value = raw.get(name)
+    if spec.many:
+        if value is None:
+            value = []
+        if not isinstance(value, list):
+            raise CaseError(f"{name}: expected a list of mappings, got {value!r}")
+        return [_check_mapping(f"{name}[{i}]", spec, item, dim) for i, item in enumerate(value)]
+    return _check_mapping(name, spec, value, dim)
+
+
+def _build(raw: dict, source_file=None) -> Case:
+    if not isinstance(raw, dict):
+        raise CaseError(f"case file: expected a mapping of sections at the top, got {type(raw).__name__}")
+    for k in raw:
+        if k not in SCHEMA:
+            raise CaseError(f"{k}: unknown key (expected one of: " + ", ".join(SCHEMA) + ")")
+    name = _check_leaf("name", "str", raw.get("name", SCHEMA["name"].default), None)
+    domain = _section("domain", raw, None)
+    dim = len(domain["lower"])
+    if dim not in (2, 3) or len(domain["upper"]) != dim:
+        raise CaseError("domain: expected lower and upper of equal length 2 or 3, got "
+                        f"{list(domain['lower'])} and {list(domain['upper'])}")
+    if not all(u > l for l, u in zip(domain["lower"], domain["upper"])):
+        raise CaseError("domain.upper: expected every component above domain.lower")
+    particles = _section("particles", raw, dim)
+    l0 = particles["l0"]
+    fluid = _section("fluid", raw, dim)
+    if not fluid:
+        raise CaseError("fluid: expected at least one block of fluid")
+    for i, b in enumerate(fluid):
+        if not all(u > l for l, u in zip(b["lower"], b["upper"])):
+            raise CaseError(f"fluid[{i}].upper: expected every component above fluid[{i}].lower")
+    walls = _section("walls", raw, dim)
+    for i, w in enumerate(walls):
+        _check_wall(f"walls[{i}]", w, dim)
+    physics = _section("physics", raw, dim)
+    if physics["gravity"] is None:
+        physics["gravity"] = tuple([0.0] * (dim - 1) + [-9.81])
+    scheme = _section("scheme", raw, dim)
+    if scheme["re_lap"] < 1.0 or scheme["re_n"] < 1.0:
+        raise CaseError("scheme.re_n/re_lap: expected radii of at least 1 (units of l0)")
+    if scheme["dummy_rows"] is None:
+        scheme["dummy_rows"] = max(1, math.ceil(scheme["re_lap"] - 1e-9) - 1)
+    time = _section("time", raw, dim)
+    if time["dt_min"] > time["dt_max"]:
+        raise CaseError("time.dt_min: expected no more than time.dt_max")
+    if time["max_speed"] is None:
+        size = max(u - l for l, u in zip(domain["lower"], domain["upper"]))
+        g = math.sqrt(sum(c * c for c in physics["gravity"])) or 9.81
+        time["max_speed"] = 100.0 * math.sqrt(g * size)
+    output = _section("output", raw, dim)
+    probes = _section("probes", raw, dim)
+    names = set()
+    for i, p in enumerate(probes):
+        if p["name"] in names or p["name"] == "time" or "," in p["name"]:
+            raise CaseError(f"probes[{i}].name: expected a unique name without commas "
+                            f"(not 'time'), got {p['name']!r}")
+        names.add(p["name"])
+        if p["radius"] is None:
+            p["radius"] = scheme["re_n"]
+        if not _inside(p["position"], domain):
+            raise CaseError(f"probes[{i}].position: {list(p['position'])} is outside the domain")
+    solver = _section("solver", raw, dim)
+    par = _section("parallel", raw, dim)
+    if par["axis"] is None:
+        ext = [u - l for l, u in zip(domain["lower"], domain["upper"])]
+        par["axis"] = int(max(range(dim), key=lambda a: ext[a]))
+    if par["axis"] >= dim:
+        raise CaseError(f"parallel.axis: expected an axis below {dim}, got {par['axis']}")
+    for i, b in enumerate(fluid):
+        if not (_inside(b["lower"], domain) and _inside(b["upper"], domain)):
+            raise CaseError(f"fluid[{i}]: block {list(b['lower'])}..{list(b['upper'])} "
+                            "extends outside the domain")
+    return Case(
+        name=name, dim=dim, domain=Box(**domain), l0=l0,
+        fluid=tuple(Box(**b) for b in fluid),
+        walls=tuple(Wall(**w) for w in walls),
+        physics=Physics(**physics), scheme=Scheme(**scheme), time=Time(**time),
+        output=Output(**output), probes=tuple(Probe(**p) for p in probes),
+        solver=Solver(**solver), parallel=Parallel(**par), source_file=source_file,
+    )
+
+
+def _inside(p, box, tol=1e-12):
+    lo, hi = (box["lower"], box["upper"]) if isinstance(box, dict) else (box.lower, box.upper)
+    return all(l - tol <= x <= h + tol for x, l, h in zip(p, lo, hi))
+
+
+def _check_wall(path, w, dim):
+    if dim != 2:
+        raise CaseError(f"{path}: walls are two-dimensional for now (domain has {dim} axes)")
+    if w["type"] == "rectangle":
+        for k in ("lower", "upper"):
+            if w[k] is None:
+                raise CaseError(f"{path}.{k}: missing (required for type rectangle)")
+        if w["points"] is not None:
+            raise CaseError(f"{path}.points: not used by type rectangle")
+        if not all(u > l for l, u in zip(w["lower"], w["upper"])):
+            raise CaseError(f"{path}.upper: expected every component above {path}.lower")
+    else:
+        if w["points"] is None:
+            raise CaseError(f"{path}.points: missing (required for type polyline)")
+        for k in ("lower", "upper"):
+            if w[k] is not None:
+                raise CaseError(f"{path}.{k}: not used by type polyline")
+        pts = w["points"]
+        for k in range(len(pts) - 1):
+            if all(abs(a - b) < 1e-12 for a, b in zip(pts[k], pts[k + 1])):
+                raise CaseError(f"{path}.points[{k + 1}]: repeats the point before it")
+
+
+# ---------------------------------------------------------------------------
+# Loading and overrides.
+# ---------------------------------------------------------------------------
+def parse_override(text: str):
+    """``'time.end=0.5'`` -> (['time', 'end'], 0.5); list indices are numbers: ``fluid.0.upper``."""
+    if "=" not in text:
+        raise CaseError(f"--set {text}: expected KEY=VALUE, e.g. time.end=0.5")
+    key, value = text.split("=", 1)
+    parts = [p for p in key.strip().split(".") if p]
+    if not parts:
+        raise CaseError(f"--set {text}: empty key")
+    try:
+        val = yaml.safe_load(value)
+    except yaml.YAMLError:
+        raise CaseError(f"--set {text}: value is not valid YAML") from None
+    return parts, val
+
+
+def apply_override(raw: dict, parts, value):
+    node = raw
+    for depth, p in enumerate(parts[:-1]):
+        where = ".".join(parts[: depth + 1])
+        if isinstance(node, list):
+            if not p.isdigit() or int(p) >= len(node):
+                raise CaseError(f"--set {'.'.join(parts)}: {where} is not an index of the list")
+            node = node[int(p)]
+        else:
+            if p not in node or node[p] is None:
+                node[p] = {}
+            node = node[p]
+        if not isinstance(node, (dict, list)):
+            raise CaseError(f"--set {'.'.join(parts)}: {where} is not a section")
+    last = parts[-1]
+    if isinstance(node, list):
+        if not last.isdigit() or int(last) >= len(node):
+            raise CaseError(f"--set {'.'.join(parts)}: {last} is not an index of the list")
+        node[int(last)] = value
+    else:
+        node[last] = value
+
+
+def load(path, overrides=()) -> Case:
+    """Read, override and validate a case file.  Raises CaseError on any problem."""
+    try:
+        with open(path) as f:
+            raw = yaml.safe_load(f)
+    except OSError as e:
+        raise CaseError(f"{path}: cannot read ({e.strerror})") from None
+    except yaml.YAMLError as e:
+        mark = getattr(e, "problem_mark", None)
+        where = f" line {mark.line + 1}" if mark else ""
+        raise CaseError(f"{path}:{where} is not valid YAML ({getattr(e, 'problem', e)})") from None
+    if raw is None:
+        raw = {}
+    for text in overrides:
+        parts, value = parse_override(text)
+        if not isinstance(raw, dict):
+            break
+        apply_override(raw, parts, value)
+    return _build(raw, source_file=str(path))
+
+
+def from_dict(raw: dict) -> Case:
+    """Validate a case given as a Python mapping (tests, benchmarks)."""
+    return _build(copy.deepcopy(raw))
+
+
+def reference() -> str:
+    """The case-file reference, generated from SCHEMA (``python -m pmps keys``)."""
+    lines = []
+    for name, spec in SCHEMA.items():
+        if isinstance(spec, Key):
+            lines.append(f"{name}  ({_tname(spec.type)}, default {spec.default!r})\n    {spec.doc}")
+            continue
+        lines.append(f"{name}{'  (list)' if spec.many else ''}: {spec.doc}")
+        for k, key in spec.keys.items():
+            d = "required" if key.default is REQUIRED else f"default {key.default!r}"
+            lines.append(f"  {name}.{k}  ({_tname(key.type)}, {d})\n      {key.doc}")
+    return "\n".join(lines)
+
+
+def _tname(t):
+    if isinstance(t, tuple):
+        return "one of " + "|".join(t[1])
+    return {"float+": "number > 0", "float0+": "number >= 0", "fraction": "number in (0,1]",
+            "int+": "integer >= 1", "int0+": "integer >= 0", "vector": "list of d numbers",
+            "points": "list of points", "map": "mapping"}.get(t, t)

@@ -1,0 +1,201 @@
+"""Initial particles: fluid blocks on a lattice of spacing l0, wall rows and dummy rows.
+
+Coordinates in a case file are physical surfaces.  A fluid block is filled with
+particles at cell centres (l0/2 inside its faces).  A wall's particle row lies l0/2
+behind its surface (on the side away from the fluid), so the first fluid row is one
+l0 from the wall row; the dummy rows follow at further steps of l0.  Walls are 2D
+polylines (a rectangle is a closed one); the particle arrays are (N, d).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .case import Case, CaseError
+from .particles import DUMMY, FLUID, WALL
+
+
+@dataclass(frozen=True)
+class Polyline:
+    """A wall surface: vertices (M, 2), closed or open, fluid on the left of travel."""
+    points: np.ndarray
+    closed: bool
+
+    def segments(self):
+        p = self.points
+        q = np.vstack([p, p[:1]]) if self.closed else p
+        return q[:-1], q[1:]
+
+    def outward_normals(self):
+        a, b = self.segments()
+        t = b - a
+        t /= np.linalg.norm(t, axis=1)[:, None]
+        return np.column_stack([t[:, 1], -t[:, 0]])  # right of travel = away from fluid
+
+
+def wall_polyline(w) -> Polyline:
+    """The wall surface of a case's wall entry, oriented with the fluid on the left."""
+    if w.type == "rectangle":
+        (x0, y0), (x1, y1) = w.lower, w.upper
+        if w.open_top:
+            return Polyline(np.array([[x0, y1], [x0, y0], [x1, y0], [x1, y1]], float), False)
+        return Polyline(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float), True)
+    pts = np.array(w.points, float)
+    closed = len(pts) > 2 and np.allclose(pts[0], pts[-1])
+    if closed:
+        pts = pts[:-1]
+    if w.fluid_side == "right":
+        pts = pts[::-1].copy()
+    return Polyline(pts, closed)
+
+
+def offset_polyline(line: Polyline, s: float) -> Polyline:
+    """The polyline moved a distance s away from the fluid, with mitred joints."""
+    p = line.points
+    nrm = line.outward_normals()
+    nseg = len(nrm)
+    out = np.empty_like(p)
+    for v in range(len(p)):
+        before = (v - 1) % nseg if (line.closed or v > 0) else None
+        after = v if (line.closed or v < nseg) else None
+        if before is None:
+            m = nrm[after]
+        elif after is None:
+            m = nrm[before]
+        else:
+            n1, n2 = nrm[before], nrm[after]
+            m = (n1 + n2) / (1.0 + float(n1 @ n2))
+        out[v] = p[v] + s * m
+    return Polyline(out, line.closed)
+
+
+def points_along(line: Polyline, l0: float) -> np.ndarray:
+    """Points at spacing close to l0 along every segment (segment ends included once)."""
+    a, b = line.segments()
+    pts = []
+    for k, (pa, pb) in enumerate(zip(a, b)):
+        length = float(np.linalg.norm(pb - pa))
+        n = max(1, int(round(length / l0)))
+        last = (not line.closed) and k == len(a) - 1
+        t = np.arange(n + 1 if last else n) / n
+        pts.append(pa[None, :] + t[:, None] * (pb - pa)[None, :])
+    return np.vstack(pts)
+
+
+def distance_to_segments(x: np.ndarray, a: np.ndarray, b: np.ndarray):
+    """Distance of each point (N, 2) to the nearest segment, and that segment's index."""
+    best = np.full(len(x), np.inf)
+    arg = np.zeros(len(x), dtype=np.int64)
+    for k in range(len(a)):
+        t = b[k] - a[k]
+        s = np.clip(((x - a[k]) @ t) / float(t @ t), 0.0, 1.0)
+        d = np.linalg.norm(x - (a[k] + s[:, None] * t), axis=1)
+        better = d < best
+        best[better] = d[better]
+        arg[better] = k
+    return best, arg
+
+
+def fluid_block(lower, upper, l0) -> np.ndarray:
+    """Lattice points at cell centres of spacing l0 inside the box lower..upper."""
+    axes = []
+    for lo, hi in zip(lower, upper):
+        n = int(round((hi - lo) / l0))
+        if n < 1 or abs(n * l0 - (hi - lo)) > 1e-6 * l0:
+            raise ValueError(f"block side {hi - lo} m is not a whole number of l0 = {l0} m")
+        axes.append(lo + (np.arange(n) + 0.5) * l0)
+    grids = np.meshgrid(*axes, indexing="ij")
+    return np.column_stack([g.ravel() for g in grids])
+
+
+def _dedupe(x, l0, keep_first=0):
+    """Drop points closer than 0.5 l0 to an earlier point (the first keep_first are kept)."""
+    if len(x) == 0:
+        return np.ones(0, bool)
+    tree = cKDTree(x)
+    keep = np.ones(len(x), bool)
+    for i, j in sorted(tree.query_pairs(0.5 * l0)):
+        if keep[i] and j >= keep_first:
+            keep[j] = False
+    return keep
+
+
+def generate(case: Case):
+    """All initial particles of a case: (x (N, d), kind (N,)), fluid first, then walls, dummies.
+
+    Raises CaseError when fluid blocks overlap each other or a wall, or particles fall
+    outside the domain.  The global id of a particle is its row here.
+    """
+    l0 = case.l0
+    fluid = []
+    for i, b in enumerate(case.fluid):
+        try:
+            fluid.append(fluid_block(b.lower, b.upper, l0))
+        except ValueError as e:
+            raise CaseError(f"fluid[{i}]: {e}") from None
+    xf = np.vstack(fluid)
+    owner = np.concatenate([np.full(len(f), i) for i, f in enumerate(fluid)])
+    keep = _dedupe(xf, l0)
+    if not keep.all():
+        j = int(np.argmin(keep))
+        raise CaseError(f"fluid[{owner[j]}]: overlaps another fluid block near "
+                        f"{_fmt(xf[j])}")
+    lines = [wall_polyline(w) for w in case.walls]
+    for i, line in enumerate(lines):
+        a, b = line.segments()
+        d, seg = distance_to_segments(xf, a, b)
+        bad = d < 0.5 * l0 * (1 - 1e-6)
+        if bad.any():
+            j = int(np.argmax(bad))
+            raise CaseError(f"fluid[{owner[j]}]: overlaps walls[{i}]: a fluid particle at "
+                            f"{_fmt(xf[j])} is {d[j]:.4g} m from the wall surface "
+                            f"(needs at least l0/2 = {0.5 * l0:.4g} m)")
+        # fluid on the wall's fluid side: (x - a) . outward normal < 0 at the nearest segment
+        side = np.einsum("ij,ij->i", xf - a[seg], line.outward_normals()[seg])
+        wrong = side > 0
+        if line.closed:
+            wrong = _outside_closed(xf, line)
+        if wrong.any():
+            j = int(np.argmax(wrong))
+            raise CaseError(f"fluid[{owner[j]}]: lies behind walls[{i}] (fluid particle at "
+                            f"{_fmt(xf[j])} is on the dry side of the wall surface)")
+    rows = [[] for _ in range(case.scheme.dummy_rows + 1)]
+    for line in lines:
+        for k in range(len(rows)):
+            rows[k].append(points_along(offset_polyline(line, (0.5 + k) * l0), l0))
+    xw = np.vstack(rows[0]) if lines else np.zeros((0, 2))
+    xd = np.vstack([p for r in rows[1:] for p in r]) if lines and len(rows) > 1 else np.zeros((0, 2))
+    if case.scheme.wall_model != "dummy":
+        xd = np.zeros((0, 2))
+    xs = np.vstack([xf, xw, xd])
+    kind = np.concatenate([np.full(len(xf), FLUID), np.full(len(xw), WALL),
+                           np.full(len(xd), DUMMY)]).astype(np.int8)
+    keep = _dedupe(xs, l0, keep_first=len(xf))
+    xs, kind = xs[keep], kind[keep]
+    lo, hi = np.array(case.domain.lower), np.array(case.domain.upper)
+    out = ((xs < lo) | (xs > hi)).any(axis=1)
+    if out.any():
+        j = int(np.argmax(out))
+        raise CaseError(f"domain: a {('fluid', 'wall', 'dummy')[kind[j]]} particle at "
+                        f"{_fmt(xs[j])} falls outside the domain (leave "
+                        f"{(case.scheme.dummy_rows + 1) * l0:.4g} m behind each wall)")
+    return np.ascontiguousarray(xs), kind
+
+
+def _outside_closed(x, line):
+    """Even-odd rule: True for points outside the closed polyline."""
+    p = line.points
+    inside = np.zeros(len(x), bool)
+    q = np.vstack([p, p[:1]])
+    for a, b in zip(q[:-1], q[1:]):
+        cross = (a[1] > x[:, 1]) != (b[1] > x[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xint = a[0] + (x[:, 1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+        inside ^= cross & (x[:, 0] < xint)
+    return ~inside
+
+
+def _fmt(p):
+    return "(" + ", ".join(f"{c:.4g}" for c in p) + ")"

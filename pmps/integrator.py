@@ -1,0 +1,240 @@
+"""One semi-implicit MPS time step (method.md section 6), built from the stages a case needs.
+
+The stepper is handed a :class:`~pmps.parallel.Distributor` (all communication goes
+through it and the halo it builds) and a :class:`~pmps.ppe.PressureSolver`; the
+physics in between are the pure kernels of :mod:`pmps.operators`.  Stages a case does
+not use are not run: no viscous Laplacian when nu = 0, no collision pass unless the
+safeguard is on, no first neighbour search when nothing needs the start-of-step lists.
+"""
+from __future__ import annotations
+
+import time
+from collections import defaultdict
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import operators as ops
+from .case import Case
+from .kernels import KERNELS, lattice_constants
+from .neighbours import neighbour_lists
+from .particles import DUMMY, FLUID, Particles
+
+
+class Unstable(RuntimeError):
+    """The run is blowing up (time step below dt_min, speed above max_speed)."""
+
+
+@dataclass(frozen=True)
+class Constants:
+    """Derived once from the case: radii [m], lattice reference values, coefficients."""
+    dim: int
+    l0: float
+    re_n: float
+    re_lap: float
+    re_max: float
+    kernel: int
+    n0: float
+    n0_lap: float
+    lam: float
+    lap_coef: float    # 2d / (lambda n0_lap)
+    rho: float
+    nu: float
+    gravity: np.ndarray
+    origin: np.ndarray
+
+    @staticmethod
+    def from_case(case: Case) -> "Constants":
+        s = case.scheme
+        l0 = case.l0
+        n0, n0_lap, lam = lattice_constants(case.dim, l0, s.re_n * l0, s.re_lap * l0, s.kernel)
+        return Constants(
+            dim=case.dim, l0=l0, re_n=s.re_n * l0, re_lap=s.re_lap * l0,
+            re_max=max(s.re_n, s.re_lap) * l0, kernel=KERNELS[s.kernel],
+            n0=n0, n0_lap=n0_lap, lam=lam, lap_coef=2.0 * case.dim / (lam * n0_lap),
+            rho=case.physics.density, nu=case.physics.viscosity,
+            gravity=np.array(case.physics.gravity, dtype=float),
+            origin=np.array(case.domain.lower, dtype=float))
+
+
+class Timers:
+    """Wall time per phase [s], summed over steps."""
+
+    def __init__(self):
+        self.total = defaultdict(float)
+
+    def phase(self, name):
+        return _Phase(self.total, name)
+
+
+class _Phase:
+    def __init__(self, total, name):
+        self.total, self.name = total, name
+
+    def __enter__(self):
+        self.t0 = time.perf_counter()
+
+    def __exit__(self, *exc):
+        self.total[self.name] += time.perf_counter() - self.t0
+
+
+class Stepper:
+    """Advances the owned particles of one rank by one time step (collective)."""
+
+    def __init__(self, case: Case, dist, solver, parts: Particles):
+        self.case = case
+        self.c = Constants.from_case(case)
+        self.dist = dist
+        self.solver = solver
+        self.parts = parts
+        self.timers = Timers()
+        self.t = 0.0
+        self.step_count = 0
+        self.dt = case.time.dt_max
+        self.ppe_iterations = []
+        self.left_domain = 0
+        self.halo_margin = 1.0 * case.l0
+        self.keep_system = False   # tests: keep the last assembled PPE (by global ids)
+        self.last_system = None
+        self.n_star = np.zeros(parts.n)
+
+    # -- helpers -----------------------------------------------------------
+    def _exchange(self, halo, *owned):
+        with self.timers.phase("exchange"):
+            ghosts = halo.update(*owned)
+        return [np.concatenate([o, g]) for o, g in zip(owned, ghosts)]
+
+    def _neighbours(self, x, nrows):
+        with self.timers.phase("neighbours"):
+            return neighbour_lists(x, nrows, self.c.re_max, self.c.origin)
+
+    # -- the step ----------------------------------------------------------
+    def step(self):
+        case, c, s = self.case, self.c, self.case.scheme
+        dt = self.dt
+        dist = self.dist
+        # 0. ownership: re-cut the slabs now and then, move particles to their owners
+        with self.timers.phase("exchange"):
+            every = case.parallel.rebalance_every
+            if dist.size > 1 and every and self.step_count % every == 0:
+                dist.rebalance(self.parts.x)
+            self.parts = dist.migrate(self.parts)
+            halo = dist.halo(self.parts.x, c.re_max + self.halo_margin)
+        p = self.parts
+        no = p.n
+        fluid = p.kind == FLUID
+        X, U, K = self._exchange(halo, p.x, p.u, p.kind)
+
+        # 1-2. explicit prediction: u* = u + dt (nu lap u + g) on fluid particles
+        with self.timers.phase("operators"):
+            acc = np.broadcast_to(c.gravity, (no, c.dim)).copy()
+        if c.nu > 0.0:
+            ptr, idx = self._neighbours(X, no)
+            with self.timers.phase("operators"):
+                acc += c.nu * ops.laplacian_vector(X, U, ptr, idx, no, c.re_lap, c.kernel, c.lap_coef)
+        with self.timers.phase("operators"):
+            u_star = np.where(fluid[:, None], p.u + dt * acc, 0.0)
+            x_star = p.x + dt * u_star
+        Xs, Us = self._exchange(halo, x_star, u_star)
+        ptr, idx = self._neighbours(Xs, no)
+        if s.collision:
+            with self.timers.phase("operators"):
+                du = ops.collision_impulse(Xs, Us, K == FLUID, ptr, idx, no,
+                                           s.collision_distance * c.l0, s.restitution)
+                u_star = u_star + du
+                x_star = x_star + dt * du
+            Xs, Us = self._exchange(halo, x_star, u_star)
+            ptr, idx = self._neighbours(Xs, no)
+        moved = dist.max(np.abs(x_star - p.x).max() if no else 0.0)
+        if 2.0 * moved > self.halo_margin:
+            raise Unstable(f"particles moved {moved:.3g} m in one step, more than the halo "
+                           f"allows ({0.5 * self.halo_margin:.3g} m): lower time.courant or dt_max")
+
+        # 3-4. number density at r*, free surface (eq. 24), PPE unknowns
+        with self.timers.phase("operators"):
+            n_star = ops.number_density(Xs, ptr, idx, no, c.re_n, c.kernel)
+            in_lap = p.kind != DUMMY
+            surface = in_lap & (n_star < s.surface_beta * c.n0)
+        unknown, start = self._number_unknowns(in_lap & ~surface)
+        (Unk,) = self._exchange(halo, unknown)
+        with self.timers.phase("assembly"):
+            diag_extra = np.full(no, s.compressibility * c.rho / dt ** 2)
+            A = ops.ppe_rows(Xs, ptr, idx, no, Unk, K != DUMMY, c.re_lap, c.kernel,
+                             c.lap_coef, diag_extra)
+            isolated = A[3] == 0.0
+        if dist.any(isolated.any() and s.compressibility == 0.0):
+            # a particle with no neighbour in the Laplacian cannot be solved for: it is
+            # a splash, so it is a surface particle (P = 0)
+            rows = np.flatnonzero(unknown >= 0)
+            surface[rows[isolated]] = True
+            unknown, start = self._number_unknowns(in_lap & ~surface)
+            (Unk,) = self._exchange(halo, unknown)
+            with self.timers.phase("assembly"):
+                A = ops.ppe_rows(Xs, ptr, idx, no, Unk, K != DUMMY, c.re_lap, c.kernel,
+                                 c.lap_coef, diag_extra)
+        rows = unknown >= 0
+        nloc = int(rows.sum())
+        # source: -lap P = relaxation rho/dt^2 (n* - n0)/n0   (eq. 11)
+        rhs = s.relaxation * c.rho / dt ** 2 * (n_star[rows] - c.n0) / c.n0
+        if self.keep_system:
+            self.last_system = dict(rows_gid=p.gid[rows], start=start, ptr=A[0], cols=A[1],
+                                    vals=A[2], rhs=rhs, gid_of_unknown=None)
+        with self.timers.phase("solve"):
+            sol, its = self.solver.solve(nloc, A[0], A[1], A[2], rhs)
+        self.ppe_iterations.append(its)
+        pres = np.zeros(no)
+        pres[rows] = sol
+        if s.clamp_negative:
+            np.maximum(pres, 0.0, out=pres)
+
+        # 6. pressure gradient at r*, correction (eqs. 10, 22-23)
+        (P,) = self._exchange(halo, pres)
+        with self.timers.phase("operators"):
+            grad = ops.gradient_original(Xs, P, ptr, idx, no, K != DUMMY, c.re_n, c.kernel,
+                                         c.n0, fluid)
+            du = -dt / c.rho * grad
+            p.u = u_star + du
+            p.x = x_star + dt * du
+            p.p = pres
+            p.surface = surface
+            self.n_star = n_star
+        self.t += dt
+        self.step_count += 1
+        self._remove_escaped()
+        self.dt = self._next_dt()
+
+    def _number_unknowns(self, mask):
+        """Global unknown numbers: this rank's unknowns are start, start+1, ...; -1 elsewhere."""
+        start = self.dist.exscan(int(mask.sum()))
+        unknown = np.full(len(mask), -1, dtype=np.int64)
+        unknown[mask] = start + np.arange(int(mask.sum()))
+        return unknown, start
+
+    def _remove_escaped(self):
+        p = self.parts
+        lo, hi = self.c.origin, np.array(self.case.domain.upper)
+        bad = ((p.x < lo) | (p.x > hi) | ~np.isfinite(p.x)).any(axis=1)
+        nbad = self.dist.sum(int(bad.sum()))
+        if nbad:
+            self.left_domain += nbad
+            self.parts = p.select(~bad)
+            self.n_star = self.n_star[~bad]
+
+    def _next_dt(self):
+        case, c = self.case, self.c
+        fluid = self.parts.kind == FLUID
+        vmax = self.dist.max(np.sqrt((self.parts.u[fluid] ** 2).sum(axis=1)).max()
+                             if fluid.any() else 0.0)
+        self.vmax = vmax
+        if not np.isfinite(vmax) or vmax > case.time.max_speed:
+            raise Unstable(f"a fluid particle reached {vmax:.3g} m/s at t = {self.t:.4g} s "
+                           f"(time.max_speed = {case.time.max_speed:.3g} m/s): the run is blowing up")
+        dt = case.time.dt_max
+        if vmax > 0:
+            dt = min(dt, case.time.courant * c.l0 / vmax)
+        if c.nu > 0:
+            dt = min(dt, 0.125 * c.l0 ** 2 / c.nu)
+        if dt < case.time.dt_min:
+            raise Unstable(f"time step {dt:.3g} s fell below time.dt_min = {case.time.dt_min:.3g} s "
+                           f"at t = {self.t:.4g} s (max speed {vmax:.3g} m/s): the run is blowing up")
+        return dt

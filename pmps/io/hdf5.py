@@ -1,0 +1,83 @@
+"""state.h5: one group per frame, every rank writing its own slice collectively.
+
+Layout (N particles in the frame, d dimensions):
+
+    /frames/000042/position  (N, d) float64  [m]
+                  /velocity  (N, d) float64  [m/s]
+                  /pressure  (N,)   float64  [Pa]
+                  /kind      (N,)   int8     0 fluid, 1 wall, 2 dummy
+                  /id        (N,)   int64    global particle id
+                  /surface   (N,)   uint8    1 where the particle was a free-surface (P = 0) particle
+                  attrs: time [s], step
+    attrs of /: case (the validated case as JSON), dim, l0, ranks
+
+Rows are in rank order (rank 0's particles first); sort by /id to follow particles.
+Each frame is flushed when written, so a run that dies keeps every finished frame.
+"""
+from __future__ import annotations
+
+import json
+
+import h5py
+import numpy as np
+
+FIELDS = ("position", "velocity", "pressure", "kind", "id", "surface")
+
+
+class StateFile:
+    """Collective writer of state.h5 (every method is collective)."""
+
+    def __init__(self, path, dist, case_dict, dim, l0):
+        self.dist = dist
+        parallel = h5py.get_config().mpi and dist.size > 1
+        if dist.size > 1 and not h5py.get_config().mpi:
+            raise RuntimeError("h5py was not built with MPI: run under mpirun with Debian's "
+                               "python3-h5py-mpi (launch/run does)")
+        kw = dict(driver="mpio", comm=dist.comm) if parallel else {}
+        self.f = h5py.File(path, "w", **kw)
+        self.f.attrs["case"] = json.dumps(case_dict)
+        self.f.attrs["dim"] = dim
+        self.f.attrs["l0"] = l0
+        self.f.attrs["ranks"] = dist.size
+        self.f.create_group("frames")
+        self.frames = []   # (name, time, step, N) of the frames written
+
+    def write(self, t, step, parts):
+        n = parts.n
+        offset = self.dist.exscan(n)
+        total = self.dist.sum(n)
+        name = f"{len(self.frames):06d}"
+        g = self.f["frames"].create_group(name)
+        g.attrs["time"] = t
+        g.attrs["step"] = step
+        data = {"position": parts.x, "velocity": parts.u, "pressure": parts.p,
+                "kind": parts.kind.astype(np.int8), "id": parts.gid.astype(np.int64),
+                "surface": parts.surface.astype(np.uint8)}
+        for key in FIELDS:
+            a = np.ascontiguousarray(data[key])
+            ds = g.create_dataset(key, shape=(total,) + a.shape[1:], dtype=a.dtype)
+            if self.dist.size > 1:
+                with ds.collective:
+                    ds[offset:offset + n] = a
+            else:
+                ds[...] = a
+        self.f.flush()
+        self.frames.append((name, float(t), int(step), int(total)))
+
+    def close(self):
+        if self.f is not None:
+            self.f.close()
+            self.f = None
+
+
+def read_frames(path):
+    """Serial reader for tests and plots: list of dicts (time, step, and the FIELDS)."""
+    out = []
+    with h5py.File(path, "r") as f:
+        for name in sorted(f["frames"]):
+            g = f["frames"][name]
+            d = {k: g[k][...] for k in FIELDS}
+            d["time"] = float(g.attrs["time"])
+            d["step"] = int(g.attrs["step"])
+            out.append(d)
+    return out

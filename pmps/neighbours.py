@@ -1,0 +1,104 @@
+"""Neighbour search: cell linked lists (numba), giving a CSR list reused by every operator.
+
+The cells are anchored at a fixed global origin (the domain's lower corner), so every
+rank bins a particle into the same cell; within a cell particles keep their local order.
+"""
+import itertools
+
+import numba
+import numpy as np
+
+
+def _stencil(dim):
+    return np.array(list(itertools.product((-1, 0, 1), repeat=dim)), dtype=np.int64)
+
+
+_STENCILS = {2: _stencil(2), 3: _stencil(3)}
+
+
+@numba.njit(cache=True)
+def _bin(x, origin, cell):
+    n, dim = x.shape
+    c = np.empty((n, dim), dtype=np.int64)
+    for i in range(n):
+        for a in range(dim):
+            c[i, a] = int(np.floor((x[i, a] - origin[a]) / cell))
+    return c
+
+
+@numba.njit(cache=True)
+def _search(x, nrows, c, cmin, shape, stencil, radius):
+    """CSR neighbours of rows 0..nrows-1 among all points of x (j != i, |x_j - x_i| < radius)."""
+    n, dim = x.shape
+    ncell = 1
+    for a in range(dim):
+        ncell *= shape[a]
+    lin = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        k = 0
+        for a in range(dim):
+            k = k * shape[a] + (c[i, a] - cmin[a])
+        lin[i] = k
+    # counting sort by cell (stable: local order kept inside a cell)
+    start = np.zeros(ncell + 1, dtype=np.int64)
+    for i in range(n):
+        start[lin[i] + 1] += 1
+    for k in range(ncell):
+        start[k + 1] += start[k]
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        order[fill[lin[i]]] = i
+        fill[lin[i]] += 1
+    r2max = radius * radius
+    counts = np.zeros(nrows + 1, dtype=np.int64)
+    nst = stencil.shape[0]
+    cc = np.empty(dim, dtype=np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            for i in range(nrows):
+                counts[i + 1] += counts[i]
+            indices = np.empty(counts[nrows], dtype=np.int64)
+            pos = counts[:-1].copy()
+        for i in range(nrows):
+            for s in range(nst):
+                inside = True
+                k = 0
+                for a in range(dim):
+                    cc[a] = c[i, a] - cmin[a] + stencil[s, a]
+                    if cc[a] < 0 or cc[a] >= shape[a]:
+                        inside = False
+                    k = k * shape[a] + cc[a]
+                if not inside:
+                    continue
+                for q in range(start[k], start[k + 1]):
+                    j = order[q]
+                    if j == i:
+                        continue
+                    r2 = 0.0
+                    for a in range(dim):
+                        d = x[j, a] - x[i, a]
+                        r2 += d * d
+                    if r2 < r2max:
+                        if sweep == 0:
+                            counts[i + 1] += 1
+                        else:
+                            indices[pos[i]] = j
+                            pos[i] += 1
+    return counts, indices
+
+
+def neighbour_lists(x, nrows, radius, origin):
+    """Neighbours within ``radius`` [m] of the first ``nrows`` points of ``x`` (N, d).
+
+    Returns (indptr, indices): the neighbours of row i are indices[indptr[i]:indptr[i+1]],
+    any of the N points except i itself.  ``origin`` anchors the cell grid (cell = radius).
+    """
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    dim = x.shape[1]
+    if x.shape[0] == 0:
+        return np.zeros(nrows + 1, dtype=np.int64), np.zeros(0, dtype=np.int64)
+    c = _bin(x, np.asarray(origin, dtype=np.float64), float(radius))
+    cmin = c.min(axis=0) - 1
+    shape = c.max(axis=0) - cmin + 2
+    return _search(x, int(nrows), c, cmin, shape, _STENCILS[dim], float(radius))

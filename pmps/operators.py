@@ -1,0 +1,217 @@
+"""MPS operators as numba kernels: pure functions of arrays (method.md section 2).
+
+Common arguments: ``x`` (N, d) positions of all local particles (owned then ghosts),
+``indptr, indices`` the CSR neighbour list of the first ``nrows`` particles (from
+:mod:`pmps.neighbours`), ``re`` the operator's radius [m] (neighbours beyond it are
+skipped, so one list built for the largest radius serves every operator) and
+``kernel`` the kernel id of :mod:`pmps.kernels`.  Each has a numpy twin in
+tests/test_operators.py.
+"""
+import numba
+import numpy as np
+
+from .kernels import weight
+
+
+@numba.njit(cache=True)
+def number_density(x, indptr, indices, nrows, re, kernel):
+    """n_i = sum_{j != i} w(|r_ij|, re)  (eq. 7), for rows 0..nrows-1."""
+    dim = x.shape[1]
+    n = np.zeros(nrows)
+    for i in range(nrows):
+        s = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            r2 = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+            s += weight(np.sqrt(r2), re, kernel)
+        n[i] = s
+    return n
+
+
+@numba.njit(cache=True)
+def laplacian_vector(x, f, indptr, indices, nrows, re, kernel, coef):
+    """<lap f>_i = coef sum_j (f_j - f_i) w_ij  (eq. 5, coef = 2d/(lambda n0_lap)); f is (N, m)."""
+    dim = x.shape[1]
+    m = f.shape[1]
+    out = np.zeros((nrows, m))
+    for i in range(nrows):
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            r2 = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+            w = weight(np.sqrt(r2), re, kernel)
+            if w != 0.0:
+                for b in range(m):
+                    out[i, b] += w * (f[j, b] - f[i, b])
+        for b in range(m):
+            out[i, b] *= coef
+    return out
+
+
+@numba.njit(cache=True)
+def ppe_rows(x, indptr, indices, nrows, unknown, in_lap, re, kernel, coef, diag_extra):
+    """Rows of A = -<lap> for the PPE unknowns among rows 0..nrows-1 (eq. 5).
+
+    ``unknown[j]`` is the global unknown number of local particle j, or -1 when its
+    pressure is fixed (surface: P = 0, or not solved for).  ``in_lap[j]`` says whether
+    j takes part in the Laplacian at all (dummy particles do not).  Row i:
+    A_ii = coef sum_j w_ij + diag_extra[i],  A_ij = -coef w_ij for unknown j; a fixed
+    neighbour (P = 0) only adds to the diagonal.  Returns the CSR (indptr, global
+    columns, values) of the unknown rows in local order, and the row count of each
+    (a row of count 1 with no neighbour term has diagonal diag_extra only).
+    """
+    dim = x.shape[1]
+    nnz = 0
+    nrow_out = 0
+    for i in range(nrows):
+        if unknown[i] >= 0:
+            nrow_out += 1
+            nnz += 1
+            for q in range(indptr[i], indptr[i + 1]):
+                if unknown[indices[q]] >= 0:
+                    nnz += 1
+    ptr = np.zeros(nrow_out + 1, dtype=np.int32)
+    cols = np.empty(nnz, dtype=np.int32)
+    vals = np.empty(nnz)
+    diag_w = np.zeros(nrow_out)
+    k = 0
+    r = 0
+    for i in range(nrows):
+        if unknown[i] < 0:
+            continue
+        dpos = k
+        cols[k] = unknown[i]
+        k += 1
+        diag = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not in_lap[j]:
+                continue
+            r2 = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+            w = weight(np.sqrt(r2), re, kernel)
+            if w == 0.0:
+                continue
+            diag += w
+            if unknown[j] >= 0:
+                cols[k] = unknown[j]
+                vals[k] = -coef * w
+                k += 1
+        vals[dpos] = coef * diag + diag_extra[i]
+        diag_w[r] = diag
+        r += 1
+        ptr[r] = k
+    # entries were counted for every unknown neighbour; those beyond re or not in the
+    # Laplacian were skipped, so compact the arrays to what was written
+    return ptr, cols[:k].copy(), vals[:k].copy(), diag_w
+
+
+@numba.njit(cache=True)
+def gradient_original(x, p, indptr, indices, nrows, use, re, kernel, n0, rows):
+    """<grad P>_i = d/n0 sum_j (P_j - P_hat_i) r_ij / |r_ij|^2 w_ij  (eq. 4).
+
+    P_hat_i is the minimum of P over i and its neighbours within re; only neighbours
+    with ``use[j]`` take part (dummy particles do not).  Computed for rows with
+    ``rows[i]``; zero elsewhere.
+    """
+    dim = x.shape[1]
+    g = np.zeros((nrows, dim))
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        pmin = p[i]
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+            if r2 < re * re and p[j] < pmin:
+                pmin = p[j]
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+            w = weight(np.sqrt(r2), re, kernel)
+            if w == 0.0:
+                continue
+            s = (p[j] - pmin) / r2 * w
+            for a in range(dim):
+                g[i, a] += s * (x[j, a] - x[i, a])
+        for a in range(dim):
+            g[i, a] *= dim / n0
+    return g
+
+
+@numba.njit(cache=True)
+def collision_impulse(x, u, movable, indptr, indices, nrows, dist, restitution):
+    """Velocity change of the collision model (Koshizuka group's sample code).
+
+    For each movable row i and neighbour j closer than ``dist`` [m] that approach each
+    other (closing speed v_n > 0 along r_ij), i loses (1 + e) m_j/(m_i + m_j) v_n along
+    the unit vector r_ij: equal masses for two fluid particles, an immovable j (wall)
+    counts as infinitely heavy.  Computed from the velocities before any change
+    (Jacobi form).  Returns du (nrows, d).
+    """
+    dim = x.shape[1]
+    du = np.zeros((nrows, dim))
+    for i in range(nrows):
+        if not movable[i]:
+            continue
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            r2 = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+            if r2 >= dist * dist or r2 == 0.0:
+                continue
+            r = np.sqrt(r2)
+            vn = 0.0
+            for a in range(dim):
+                vn += (u[i, a] - u[j, a]) * (x[j, a] - x[i, a]) / r
+            if vn <= 0.0:
+                continue
+            share = 0.5 if movable[j] else 1.0
+            s = (1.0 + restitution) * share * vn
+            for a in range(dim):
+                du[i, a] -= s * (x[j, a] - x[i, a]) / r
+    return du
+
+
+@numba.njit(cache=True)
+def probe_sums(x, p, use, point, radius):
+    """(sum_j W_j P_j, sum_j W_j) over particles with use[j] within radius of point.
+
+    W is the Wendland weight (smooth, finite at r = 0), whatever the scheme's kernel.
+    """
+    dim = x.shape[1]
+    sw = 0.0
+    swp = 0.0
+    for j in range(x.shape[0]):
+        if not use[j]:
+            continue
+        r2 = 0.0
+        for a in range(dim):
+            d = x[j, a] - point[a]
+            r2 += d * d
+        if r2 >= radius * radius:
+            continue
+        q = np.sqrt(r2) / radius
+        w = (1.0 - q) ** 4 * (1.0 + 4.0 * q)
+        sw += w
+        swp += w * p[j]
+    return swp, sw

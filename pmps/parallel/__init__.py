@@ -1,0 +1,8 @@
+"""Everything that talks MPI: decomposition, migration, halo exchange, reductions.
+
+Physics and I/O modules never import mpi4py; they are handed a :class:`Distributor`
+(which owns the communicator) or a :class:`Halo` built by it.
+"""
+from .distributor import Distributor, Halo
+
+__all__ = ["Distributor", "Halo"]

@@ -1,0 +1,170 @@
+"""Slab decomposition over MPI ranks, particle migration and halo (ghost) exchange.
+
+Rank r owns the particles whose coordinate along ``axis`` lies in [cuts[r], cuts[r+1]);
+the outer cuts are -inf and +inf.  The cuts are re-placed at the quantiles of the
+particle distribution (:meth:`Distributor.rebalance`), so ranks hold equal counts.
+All communication is Alltoallv over packed float64 buffers, so a rank may exchange
+with any other (thin slabs, uneven splits), not only with its neighbours.
+"""
+from __future__ import annotations
+
+import numpy as np
+from mpi4py import MPI
+
+from ..particles import Particles
+
+
+class Distributor:
+    """Owns the communicator and the slab cuts.  Every method is collective."""
+
+    def __init__(self, comm=None, axis=0):
+        self.comm = MPI.COMM_WORLD if comm is None else comm
+        self.rank = self.comm.rank
+        self.size = self.comm.size
+        self.axis = int(axis)
+        self.cuts = np.array([-np.inf] + [np.inf] * self.size)
+
+    def comm_for_petsc(self):
+        """The communicator, for petsc4py and h5py (which accept mpi4py communicators)."""
+        return self.comm
+
+    def abort(self, code=1):
+        """Stop every rank (after an error on some ranks only)."""
+        self.comm.Abort(code)
+
+    # -- reductions -------------------------------------------------------
+    def max(self, v):
+        return self.comm.allreduce(float(v), op=MPI.MAX)
+
+    def min(self, v):
+        return self.comm.allreduce(float(v), op=MPI.MIN)
+
+    def sum(self, v):
+        """Sum of a scalar or a numpy array over ranks."""
+        if np.isscalar(v):
+            return self.comm.allreduce(v, op=MPI.SUM)
+        v = np.ascontiguousarray(v)
+        out = np.empty_like(v)
+        self.comm.Allreduce(v, out, op=MPI.SUM)
+        return out
+
+    def exscan(self, n):
+        """Sum of n over the ranks below this one (0 on rank 0)."""
+        r = self.comm.exscan(int(n), op=MPI.SUM)
+        return 0 if r is None else int(r)
+
+    def gather(self, obj):
+        return self.comm.gather(obj, root=0)
+
+    def bcast(self, obj):
+        return self.comm.bcast(obj, root=0)
+
+    def any(self, flag):
+        return bool(self.comm.allreduce(bool(flag), op=MPI.LOR))
+
+    def barrier(self):
+        self.comm.Barrier()
+
+    # -- decomposition ----------------------------------------------------
+    def owner(self, x):
+        """Rank owning each position (N, d)."""
+        if self.size == 1:
+            return np.zeros(len(x), dtype=np.int64)
+        return np.searchsorted(self.cuts[1:-1], x[:, self.axis], side="right").astype(np.int64)
+
+    def rebalance(self, x, bins=4096):
+        """Place the cuts so that every rank owns about the same number of the points x.
+
+        x are this rank's owned positions; the split comes from a global histogram.
+        """
+        if self.size == 1:
+            return
+        c = x[:, self.axis]
+        lo = self.min(c.min() if len(c) else np.inf)
+        hi = self.max(c.max() if len(c) else -np.inf)
+        if not np.isfinite(lo) or hi <= lo:
+            return
+        edges = np.linspace(lo, hi, bins + 1)
+        hist = self.sum(np.histogram(c, bins=edges)[0].astype(np.int64))
+        cum = np.concatenate([[0], np.cumsum(hist)])
+        targets = cum[-1] * np.arange(1, self.size) / self.size
+        cuts = np.interp(targets, cum, edges)
+        self.cuts = np.concatenate([[-np.inf], cuts, [np.inf]])
+
+    def _alltoallv(self, rows_per_rank, width):
+        """Exchange lists of (k, width) float64 blocks, one per destination rank."""
+        send = np.concatenate(rows_per_rank).ravel() if rows_per_rank else np.zeros(0)
+        scount = np.array([b.size for b in rows_per_rank], dtype=np.int64)
+        rcount = np.empty(self.size, dtype=np.int64)
+        self.comm.Alltoall(scount, rcount)
+        sdisp = np.concatenate([[0], np.cumsum(scount)[:-1]])
+        rdisp = np.concatenate([[0], np.cumsum(rcount)[:-1]])
+        recv = np.empty(int(rcount.sum()), dtype=np.float64)
+        self.comm.Alltoallv([np.ascontiguousarray(send, dtype=np.float64), (scount, sdisp), MPI.DOUBLE],
+                            [recv, (rcount, rdisp), MPI.DOUBLE])
+        return recv.reshape(-1, width), rcount // max(width, 1)
+
+    def migrate(self, parts: Particles) -> Particles:
+        """Send every particle to the rank that owns its position; returns the new owned set.
+
+        Particles keep their order (stay first, arrivals after, by source rank).
+        """
+        if self.size == 1:
+            return parts
+        dest = self.owner(parts.x)
+        stay = dest == self.rank
+        if self.max(np.count_nonzero(~stay)) == 0:
+            return parts
+        packed = parts.pack()
+        blocks = [packed[(dest == r) & ~stay] for r in range(self.size)]
+        width = packed.shape[1]
+        recv, _ = self._alltoallv(blocks, width)
+        arrived = Particles.unpack(recv, parts.dim)
+        return Particles.concat([parts.select(stay), arrived], parts.dim)
+
+    def halo(self, x_owned, width) -> "Halo":
+        """Select the owned particles that other ranks need as ghosts (within ``width`` [m]
+        of their slab) and build the exchange pattern.  Collective."""
+        sends = []
+        if self.size > 1:
+            c = x_owned[:, self.axis]
+            for r in range(self.size):
+                if r == self.rank:
+                    sends.append(np.zeros(0, dtype=np.int64))
+                    continue
+                lo, hi = self.cuts[r] - width, self.cuts[r + 1] + width
+                sends.append(np.flatnonzero((c >= lo) & (c < hi)))
+        return Halo(self, sends)
+
+
+class Halo:
+    """A fixed ghost exchange pattern: owned rows sent to each rank, ghosts received.
+
+    ``update`` sends the current values of owned rows and returns the ghost rows, in a
+    fixed order (by source rank, then the sender's order).  Build a new Halo whenever
+    particles migrate.
+    """
+
+    def __init__(self, dist: Distributor, sends):
+        self.dist = dist
+        self.sends = sends
+        self.n_send = int(sum(len(s) for s in sends))
+        self.n_ghost = None  # known after the first update
+
+    def update(self, *arrays):
+        """Ghost values of each owned array (N_owned, ...) -> list of (N_ghost, ...) arrays."""
+        if self.dist.size == 1:
+            out = [np.zeros((0,) + a.shape[1:], dtype=a.dtype) for a in arrays]
+            self.n_ghost = 0
+            return out
+        cols = [np.asarray(a, dtype=np.float64).reshape(len(a), -1) for a in arrays]
+        packed = np.hstack(cols) if cols else np.zeros((0, 0))
+        width = packed.shape[1]
+        recv, _ = self.dist._alltoallv([packed[s] for s in self.sends], width)
+        self.n_ghost = len(recv)
+        out, k = [], 0
+        for a, c in zip(arrays, cols):
+            m = c.shape[1]
+            out.append(recv[:, k:k + m].reshape((len(recv),) + a.shape[1:]).astype(a.dtype))
+            k += m
+        return out

@@ -1,0 +1,180 @@
+"""Builds a run from a validated case and drives the time loop (collective).
+
+Writes into the run directory: state.h5 + state.xdmf (frames), probes.csv, summary.json
+and case.yaml (the validated case, as run).  On any failure the files written so far
+stay readable and summary.json records what stopped the run.
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+import time
+
+import numpy as np
+import yaml
+
+from . import geometry, operators
+from .case import Case
+from .integrator import Stepper, Unstable
+from .io import ProbeTable, StateFile, write_xdmf
+from .particles import DUMMY, FLUID, KIND_NAMES, Particles
+from .parallel import Distributor
+from .ppe import PressureSolver, SolverError
+
+# errors raised on every rank at once (decided from global reductions): after one of
+# these the ranks can still finish collectively
+COLLECTIVE_ERRORS = (Unstable, SolverError, KeyboardInterrupt)
+
+
+def initial_particles(case: Case, dist: Distributor) -> Particles:
+    """Generate the case's particles (identically on every rank) and keep this rank's slab."""
+    x, kind = geometry.generate(case)
+    gid = np.arange(len(x), dtype=np.int64)
+    dist.cuts = _initial_cuts(x, dist)
+    mine = dist.owner(x) == dist.rank
+    n = int(mine.sum())
+    return Particles(x[mine].copy(), np.zeros((n, case.dim)), np.zeros(n), kind[mine], gid[mine])
+
+
+def _initial_cuts(x, dist):
+    if dist.size == 1:
+        return dist.cuts
+    c = np.sort(x[:, dist.axis])
+    k = (len(c) * np.arange(1, dist.size)) // dist.size
+    inner = 0.5 * (c[k - 1] + c[k])
+    return np.concatenate([[-np.inf], inner, [np.inf]])
+
+
+class Run:
+    """One simulation: particles, stepper, solver and output on this rank."""
+
+    def __init__(self, case: Case, out_dir, dist=None, quiet=False):
+        self.case = case
+        self.out_dir = out_dir
+        self.dist = dist or Distributor(axis=case.parallel.axis)
+        self.quiet = quiet or self.dist.rank != 0
+        parts = initial_particles(case, self.dist)
+        self.solver = PressureSolver(self.dist.comm_for_petsc(), case.solver.prefix,
+                                     case.solver.options)
+        self.stepper = Stepper(case, self.dist, self.solver, parts)
+        self.n_initial = {KIND_NAMES[k]: self.dist.sum(int((parts.kind == k).sum()))
+                          for k in KIND_NAMES}
+        self.status = "not started"
+
+    # -- observables ---------------------------------------------------------
+    def probe_values(self):
+        p = self.stepper.parts
+        use = p.kind != DUMMY
+        sums = np.zeros(2 * len(self.case.probes))
+        for k, pr in enumerate(self.case.probes):
+            sums[2 * k:2 * k + 2] = operators.probe_sums(
+                p.x, p.p, use, np.array(pr.position), pr.radius * self.case.l0)
+        sums = self.dist.sum(sums)
+        return [swp / sw if sw > 0 else 0.0 for swp, sw in sums.reshape(-1, 2)]
+
+    # -- the loop --------------------------------------------------------------
+    def run(self):
+        case, st, dist = self.case, self.stepper, self.dist
+        root = dist.rank == 0
+        if root:
+            os.makedirs(self.out_dir, exist_ok=True)
+            with open(os.path.join(self.out_dir, "case.yaml"), "w") as f:
+                yaml.safe_dump(_plain(case.to_dict()), f, sort_keys=False)
+        dist.barrier()
+        h5 = StateFile(os.path.join(self.out_dir, "state.h5"), dist, _plain(case.to_dict()),
+                       case.dim, case.l0)
+        probes = ProbeTable(os.path.join(self.out_dir, "probes.csv"),
+                            [p.name for p in case.probes], active=root)
+        t_wall0 = time.perf_counter()
+        next_frame, next_probe = 0.0, 0.0
+        last_progress = t_wall0
+        eps = 1e-12
+        self.status = "running"
+        try:
+            while True:
+                if st.t >= next_frame - eps:
+                    with st.timers.phase("output"):
+                        h5.write(st.t, st.step_count, st.parts)
+                        if root:
+                            write_xdmf(os.path.join(self.out_dir, "state.xdmf"), "state.h5",
+                                       h5.frames, case.dim)
+                    next_frame += case.output.interval
+                if case.probes and st.t >= next_probe - eps:
+                    with st.timers.phase("output"):
+                        probes.write(st.t, self.probe_values())
+                    next_probe += case.output.probe_interval
+                if st.t >= case.time.end - eps:
+                    break
+                st.step()
+                now = time.perf_counter()
+                if not self.quiet and case.output.progress and now - last_progress > case.output.progress:
+                    self._progress(now - t_wall0)
+                    last_progress = now
+            self.status = "finished"
+        except BaseException as e:  # keep what was written, record why it stopped
+            self.status = f"failed at t = {st.t:.6g} s, step {st.step_count}: {e}"
+            collective = isinstance(e, COLLECTIVE_ERRORS)
+            self._finish(t_wall0, h5, probes, collective)
+            raise
+        self._finish(t_wall0, h5, probes, True)
+        return self
+
+    def _finish(self, t_wall0, h5, probes, collective):
+        """Close the files and write summary.json.  After an error raised on some ranks
+        only, nothing collective may run: rank 0 then writes what it knows alone."""
+        self.wall_time = time.perf_counter() - t_wall0
+        probes.close()
+        if collective:
+            h5.close()
+            self._write_summary()
+        elif self.dist.rank == 0:
+            with open(os.path.join(self.out_dir, "summary.json"), "w") as f:
+                json.dump({"case": self.case.name, "status": self.status,
+                           "ranks": self.dist.size, "steps": self.stepper.step_count,
+                           "time": self.stepper.t}, f, indent=1)
+
+    def _progress(self, elapsed):
+        st, end = self.stepper, self.case.time.end
+        rate = st.step_count / elapsed if elapsed > 0 else 0.0
+        eta = elapsed * (end - st.t) / st.t if st.t > 0 else float("nan")
+        its = st.ppe_iterations[-1] if st.ppe_iterations else 0
+        print(f"pmps: t = {st.t:.4f} / {end:g} s  step {st.step_count}  dt = {st.dt:.2e} s  "
+              f"{rate:.1f} steps/s  PPE its {its}  ETA {eta:.0f} s", flush=True)
+
+    def summary(self):
+        st, dist = self.stepper, self.dist
+        counts = {KIND_NAMES[k]: dist.sum(int((st.parts.kind == k).sum())) for k in KIND_NAMES}
+        phases = {k: dist.max(v) for k, v in sorted(st.timers.total.items())}
+        its = st.ppe_iterations
+        return {
+            "case": self.case.name,
+            "status": self.status,
+            "ranks": dist.size,
+            "steps": st.step_count,
+            "time": st.t,
+            "wall_time_s": getattr(self, "wall_time", None),
+            "particles_initial": self.n_initial,
+            "particles_final": counts,
+            "particles_left_domain": st.left_domain,
+            "ppe_iterations": {"mean": float(np.mean(its)) if its else 0.0,
+                               "max": int(max(its)) if its else 0, "per_step": its},
+            "phase_time_s": phases,
+            "lattice": {"n0": st.c.n0, "n0_lap": st.c.n0_lap, "lambda": st.c.lam},
+            "machine": {"python": platform.python_version(), "host_cpus": os.cpu_count()},
+        }
+
+    def _write_summary(self):
+        s = self.summary()
+        if self.dist.rank == 0:
+            with open(os.path.join(self.out_dir, "summary.json"), "w") as f:
+                json.dump(s, f, indent=1)
+
+
+def _plain(obj):
+    """Tuples to lists, recursively (YAML/JSON friendly)."""
+    if isinstance(obj, dict):
+        return {k: _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    return obj
