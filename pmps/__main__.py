@@ -32,13 +32,14 @@ def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["keys"]:
         from .case import reference
-        print(reference())
+        sys.stdout.write(reference())
         return 0
     check = argv[:1] == ["check"]
     if check:
         argv = argv[1:]
     args, rest = _parser().parse_known_args(argv)
-    stray = [a for a in rest if not a.startswith("-")]
+    # PETSc options are '-name [value]'; a word before the first of them is a mistake
+    stray = rest[:1] if rest and not rest[0].startswith("-") else []
     from .case import CaseError, load
     from . import ppe
     ppe.init_petsc(rest)   # before anything imports PETSc
@@ -86,7 +87,6 @@ def main(argv=None):
             dist.abort(1)
         return 1
     if root and not args.quiet:
-        s = run.summary_cache if hasattr(run, "summary_cache") else None
         st = run.stepper
         print(f"pmps: done: {st.step_count} steps to t = {st.t:.4g} s in {run.wall_time:.1f} s "
               f"(mean PPE iterations {sum(st.ppe_iterations) / max(1, len(st.ppe_iterations)):.1f}); "

@@ -560,22 +560,27 @@ def from_dict(raw: dict) -> Case:
 
 
 def reference() -> str:
-    """The case-file reference, generated from SCHEMA (``python -m pmps keys``)."""
+    """The case-file reference as Markdown, generated from SCHEMA (``python -m pmps keys``).
+
+    README.md carries a copy between the markers ``<!-- keys -->``; a test keeps it equal.
+    """
     lines = []
     for name, spec in SCHEMA.items():
         if isinstance(spec, Key):
-            lines.append(f"{name}  ({_tname(spec.type)}, default {spec.default!r})\n    {spec.doc}")
+            lines += [f"**`{name}`** ({_tname(spec.type)}, default `{spec.default}`): {spec.doc}", ""]
             continue
-        lines.append(f"{name}{'  (list)' if spec.many else ''}: {spec.doc}")
+        lines += [f"**`{name}`**{' (a list of these)' if spec.many else ''}: {spec.doc}", "",
+                  "| key | type | default | meaning |", "|---|---|---|---|"]
         for k, key in spec.keys.items():
-            d = "required" if key.default is REQUIRED else f"default {key.default!r}"
-            lines.append(f"  {name}.{k}  ({_tname(key.type)}, {d})\n      {key.doc}")
-    return "\n".join(lines)
+            d = "required" if key.default is REQUIRED else f"`{key.default}`"
+            lines.append(f"| `{name}.{k}` | {_tname(key.type)} | {d} | {key.doc} |")
+        lines.append("")
+    return "\n".join(lines).rstrip() + "\n"
 
 
 def _tname(t):
     if isinstance(t, tuple):
-        return "one of " + "|".join(t[1])
+        return " / ".join(t[1])
     return {"float+": "number > 0", "float0+": "number >= 0", "fraction": "number in (0,1]",
             "int+": "integer >= 1", "int0+": "integer >= 0", "vector": "list of d numbers",
             "points": "list of points", "map": "mapping"}.get(t, t)

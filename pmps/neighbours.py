@@ -51,40 +51,49 @@ def _search(x, nrows, c, cmin, shape, stencil, radius):
         order[fill[lin[i]]] = i
         fill[lin[i]] += 1
     r2max = radius * radius
-    counts = np.zeros(nrows + 1, dtype=np.int64)
     nst = stencil.shape[0]
     cc = np.empty(dim, dtype=np.int64)
-    for sweep in range(2):
-        if sweep == 1:
-            for i in range(nrows):
-                counts[i + 1] += counts[i]
-            indices = np.empty(counts[nrows], dtype=np.int64)
-            pos = counts[:-1].copy()
-        for i in range(nrows):
-            for s in range(nst):
-                inside = True
-                k = 0
+    cells = np.empty((nrows, nst), dtype=np.int64)   # stencil cells of each row, -1 outside
+    cap = np.zeros(nrows + 1, dtype=np.int64)
+    for i in range(nrows):
+        for s in range(nst):
+            inside = True
+            k = 0
+            for a in range(dim):
+                cc[a] = c[i, a] - cmin[a] + stencil[s, a]
+                if cc[a] < 0 or cc[a] >= shape[a]:
+                    inside = False
+                k = k * shape[a] + cc[a]
+            if inside:
+                cells[i, s] = k
+                cap[i + 1] += start[k + 1] - start[k]
+            else:
+                cells[i, s] = -1
+    for i in range(nrows):
+        cap[i + 1] += cap[i]
+    # one distance sweep into room for every candidate, then compact
+    tmp = np.empty(cap[nrows], dtype=np.int64)
+    counts = np.zeros(nrows + 1, dtype=np.int64)
+    for i in range(nrows):
+        m = cap[i]
+        for s in range(nst):
+            k = cells[i, s]
+            if k < 0:
+                continue
+            for q in range(start[k], start[k + 1]):
+                j = order[q]
+                r2 = 0.0
                 for a in range(dim):
-                    cc[a] = c[i, a] - cmin[a] + stencil[s, a]
-                    if cc[a] < 0 or cc[a] >= shape[a]:
-                        inside = False
-                    k = k * shape[a] + cc[a]
-                if not inside:
-                    continue
-                for q in range(start[k], start[k + 1]):
-                    j = order[q]
-                    if j == i:
-                        continue
-                    r2 = 0.0
-                    for a in range(dim):
-                        d = x[j, a] - x[i, a]
-                        r2 += d * d
-                    if r2 < r2max:
-                        if sweep == 0:
-                            counts[i + 1] += 1
-                        else:
-                            indices[pos[i]] = j
-                            pos[i] += 1
+                    d = x[j, a] - x[i, a]
+                    r2 += d * d
+                if r2 < r2max and j != i:
+                    tmp[m] = j
+                    m += 1
+        counts[i + 1] = counts[i] + (m - cap[i])
+    indices = np.empty(counts[nrows], dtype=np.int64)
+    for i in range(nrows):
+        n_i = counts[i + 1] - counts[i]
+        indices[counts[i]:counts[i + 1]] = tmp[cap[i]:cap[i] + n_i]
     return counts, indices
 
 

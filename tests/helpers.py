@@ -1,0 +1,24 @@
+"""Small cases shared by the tests."""
+
+
+def small_tank(l0=0.01, width=0.2, depth=0.1, end=0.1, **scheme):
+    """A small hydrostatic tank case (dict) with the original scheme and its safeguards."""
+    s = dict(kernel="mps", relaxation=0.2, clamp_negative=True, collision=True)
+    s.update(scheme)
+    return {
+        "name": "tank",
+        "domain": {"lower": [-0.06, -0.06], "upper": [width + 0.06, depth + 0.2]},
+        "particles": {"l0": l0},
+        "fluid": [{"lower": [0.0, 0.0], "upper": [width, depth]}],
+        "walls": [{"type": "rectangle", "lower": [0.0, 0.0], "upper": [width, depth + 0.1],
+                   "open_top": True}],
+        "scheme": s,
+        "time": {"end": end, "dt_max": 1.0e-3},
+        "output": {"interval": 0.05, "progress": 0},
+        "probes": [{"name": "A", "position": [width / 2, 0.0]}],
+    }
+
+
+from pathlib import Path  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
