@@ -4,9 +4,7 @@
 #   launch/run cases/hydrostatic.yaml                  # 2 ranks, 2 s of physical time
 #   launch/run -n 1 cases/hydrostatic.yaml --set particles.l0=0.005
 #
-# This is the ORIGINAL Koshizuka-Oka scheme (classic kernel, dummy wall rows, n0 source,
-# original gradient, single-radius surface rule) with the three safeguards method.md
-# section 8 shows it needs: source relaxation 0.2, negative-pressure clamp, collisions.
+#   launch/run cases/hydrostatic.yaml --set scheme.preset=original   # Koshizuka & Oka 1996
 name: hydrostatic
 domain:
   lower: [-0.06, -0.06]
@@ -26,18 +24,11 @@ physics:
   viscosity: 1.0e-6
   gravity: [0.0, -9.81]
 scheme:
-  kernel: mps
-  re_n: 2.1
-  re_lap: 4.0
-  wall_model: dummy
-  source: original
-  relaxation: 0.2
-  surface_beta: 0.97
-  gradient: original
-  clamp_negative: true
-  collision: true
-  collision_distance: 0.5
-  restitution: 0.2
+  # The paper's improved scheme: one wall layer, step+relax source, two-radius surface
+  # rule, Wendland kernel, XSPH.  For the original Koshizuka-Oka scheme with its
+  # safeguards run with --set scheme.preset=original.  Any scheme key given here
+  # overrides the preset (python -m pmps keys lists them).
+  preset: improved
 time:
   end: 2.0
   courant: 0.2

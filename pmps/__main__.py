@@ -51,7 +51,7 @@ def main(argv=None):
             raise CaseError(f"unexpected argument {stray[0]!r} (PETSc options start with '-')")
         case = load(args.case, args.set)
         from . import geometry
-        x, kind = geometry.generate(case)   # geometry errors are case errors too
+        x, kind, _ = geometry.generate(case)   # geometry errors are case errors too
     except CaseError as e:
         if root:
             print(f"pmps: case error: {e}", file=sys.stderr)

@@ -91,6 +91,8 @@ SCHEMA = {
             "fluid_side": Key(("choice", ("left", "right")), "left",
                               "polyline: the side of the direction of travel on which the "
                               "fluid lies."),
+            "beta": Key("fraction", 0.5, "single_layer walls: an active wall particle of this "
+                        "wall is a surface (P = 0) particle when n* < beta n0 (eq. 29)."),
         },
         "Walls. The coordinates are the physical wall surface; pmps places one row of wall "
         "particles l0/2 behind it (so the first fluid row, l0/2 in front, is l0 away) and, "
@@ -109,36 +111,65 @@ SCHEMA = {
     ),
     "scheme": Section(
         {
-            "kernel": Key(("choice", ("mps", "wendland")), "mps",
+            "preset": Key(("choice", ("improved", "original")), "improved",
+                          "Where the keys below left out take their values: improved (the "
+                          "paper's scheme, section 'Scheme presets' of README) or original "
+                          "(Koshizuka & Oka 1996 with its safeguards)."),
+            "kernel": Key(("choice", ("mps", "wendland")), None,
                           "Weight function: mps, w = re/r - 1 (Koshizuka & Oka), or "
                           "wendland, w = (1 - r/re)^4 (1 + 4 r/re)."),
             "re_n": Key("float+", 2.1, "Radius for number density and gradient, in units of l0."),
             "re_lap": Key("float+", 4.0, "Radius for the Laplacian (PPE, viscosity), in units of l0."),
-            "wall_model": Key(("choice", ("dummy",)), "dummy",
+            "wall_model": Key(("choice", ("dummy", "single_layer")), None,
                               "dummy: one wall row in the PPE plus rows of dummy particles "
-                              "behind it that only add number density (original scheme)."),
-            "dummy_rows": Key("int0+", None, "Rows of dummy particles behind each wall row; "
-                              "default ceil(re_lap) - 1, enough to fill re_lap."),
-            "source": Key(("choice", ("original",)), "original",
-                          "PPE source term: original, -(rho/dt^2) (n* - n0)/n0 (eq. 11)."),
-            "relaxation": Key("fraction", 1.0, "Factor on the PPE source term (0 < x <= 1); "
-                              "the Koshizuka group's sample code uses 0.2."),
-            "compressibility": Key("float0+", 0.0, "Artificial compressibility kappa [1/Pa]: "
-                                   "adds kappa rho/dt^2 to the PPE diagonal (as the "
-                                   "Koshizuka sample code does); 0 = off."),
-            "surface_beta": Key("fraction", 0.97, "Free-surface rule: a particle with n* < "
-                                "beta n0 is a surface particle (P = 0) (eq. 24)."),
-            "gradient": Key(("choice", ("original",)), "original",
-                            "Pressure gradient: original, eq. 4 with P_hat_i = min over "
-                            "i and its neighbours."),
-            "clamp_negative": Key("bool", False, "Safeguard: set negative pressures to 0 "
+                              "behind it that only add number density; single_layer: one "
+                              "row, no dummies (eqs. 27-29): a wall particle with no fluid "
+                              "within re_n is inactive (P = 0), an active one is a surface "
+                              "particle when n* < walls[k].beta n0."),
+            "dummy_rows": Key("int0+", None, "Rows of dummy particles behind each wall row "
+                              "(dummy model); default ceil(re_lap) - 1, enough to fill re_lap."),
+            "source": Key(("choice", ("original", "step", "step+relax", "mixed")), None,
+                          "PPE source, -lap P = (rho/dt^2) S / n0 with S: original, "
+                          "relaxation (n* - n0) (eq. 11); step, relaxation (n* - n^t) "
+                          "(eq. 27); step+relax, alpha (n* - n^t) + gamma (n^t - n0) on fluid, "
+                          "alpha (n* - n^t) on walls; mixed (Tanaka & Masunaga, eq. 18), "
+                          "-dt n0 div u* + gamma (n^t - n0)."),
+            "relaxation": Key("fraction", None, "Factor on the original and step sources "
+                              "(the Koshizuka group's sample code uses 0.2)."),
+            "alpha": Key("float0+", 0.2, "step+relax: weight of the step term (n* - n^t)."),
+            "gamma": Key("float0+", 0.05, "step+relax and mixed: weight of the pull of n^t "
+                         "back to n0."),
+            "compressibility": Key("float0+", 0.0, "Artificial compressibility kappa [1/Pa] "
+                                   "(Khayyer & Gotoh 2009, eq. 13, with c_s^2 = 1/(kappa rho)): "
+                                   "adds kappa rho/dt^2 to the PPE diagonal; 0 = off."),
+            "surface_rule": Key(("choice", ("single", "two_radius", "divergence")), None,
+                                "Free-surface rule for fluid: single, n* < beta n0 (eq. 24); "
+                                "two_radius, n*(re_n) < beta n0 AND n*(re_lap) < beta2 n0_lap "
+                                "(eq. 26); divergence (Lee et al. 2008), div r = d "
+                                "n*(re_lap)/n0_lap < surface_divergence."),
+            "surface_beta": Key("fraction", 0.97, "beta of the single and two_radius rules."),
+            "surface_beta2": Key("fraction", 0.85, "beta2 (on re_lap) of the two_radius rule."),
+            "surface_divergence": Key("float+", 1.5, "Threshold of the divergence rule "
+                                      "(about d inside the fluid)."),
+            "gradient": Key(("choice", ("original", "cmps")), "original",
+                            "Pressure gradient: original, eq. 4, (P_j - P_hat_i) with P_hat_i "
+                            "the minimum over i and its neighbours; cmps, eq. 12 as printed, "
+                            "(P_i + P_j - P_hat_i - P_hat_j), momentum-conserving."),
+            "regularisation": Key(("choice", ("none", "xsph")), None,
+                                  "Particle regularisation: none, or xsph: particles move with "
+                                  "u_i + epsilon sum_j (u_j - u_i) w_ij / n0 over fluid "
+                                  "neighbours (Monaghan & Kos 1999), the velocity itself "
+                                  "unchanged."),
+            "xsph_epsilon": Key("float0+", 0.05, "epsilon of the xsph regularisation."),
+            "clamp_negative": Key("bool", None, "Safeguard: set negative pressures to 0 "
                                   "before the gradient."),
-            "collision": Key("bool", False, "Safeguard: collision model, pairs closer than "
+            "collision": Key("bool", None, "Safeguard: collision model, pairs closer than "
                              "collision_distance that approach each other exchange momentum."),
             "collision_distance": Key("float+", 0.5, "Collision distance, in units of l0."),
             "restitution": Key("float0+", 0.2, "Coefficient of restitution of the collision model."),
         },
-        "The numerical scheme and its safeguards (method.md sections 2-5, 8).",
+        "The numerical scheme and its safeguards (method.md sections 2-5, 8). Keys shown "
+        "with default None take it from the preset.",
     ),
     "time": Section(
         {
@@ -213,6 +244,7 @@ class Wall:
     open_top: bool
     points: tuple | None
     fluid_side: str
+    beta: float
 
 
 @dataclass(frozen=True)
@@ -224,6 +256,7 @@ class Physics:
 
 @dataclass(frozen=True)
 class Scheme:
+    preset: str
     kernel: str
     re_n: float
     re_lap: float
@@ -231,13 +264,33 @@ class Scheme:
     dummy_rows: int
     source: str
     relaxation: float
+    alpha: float
+    gamma: float
     compressibility: float
+    surface_rule: str
     surface_beta: float
+    surface_beta2: float
+    surface_divergence: float
     gradient: str
+    regularisation: str
+    xsph_epsilon: float
     clamp_negative: bool
     collision: bool
     collision_distance: float
     restitution: float
+
+
+# The two coherent starting points; any key given in the case file wins.
+PRESETS = {
+    # Koshizuka & Oka (1996) with the safeguards of method.md section 8
+    "original": dict(kernel="mps", wall_model="dummy", source="original", relaxation=0.2,
+                     surface_rule="single", regularisation="none", clamp_negative=True,
+                     collision=True),
+    # the paper's scheme, as method.md section 9 measured it stable
+    "improved": dict(kernel="wendland", wall_model="single_layer", source="step+relax",
+                     relaxation=1.0, surface_rule="two_radius", regularisation="xsph",
+                     clamp_negative=False, collision=False),
+}
 
 
 @dataclass(frozen=True)
@@ -422,8 +475,13 @@ def _build(raw: dict, source_file=None) -> Case:
     scheme = _section("scheme", raw, dim)
     if scheme["re_lap"] < 1.0 or scheme["re_n"] < 1.0:
         raise CaseError("scheme.re_n/re_lap: expected radii of at least 1 (units of l0)")
+    for k, v in PRESETS[scheme["preset"]].items():
+        if scheme[k] is None:
+            scheme[k] = v
     if scheme["dummy_rows"] is None:
         scheme["dummy_rows"] = max(1, math.ceil(scheme["re_lap"] - 1e-9) - 1)
+    if scheme["wall_model"] == "single_layer":
+        scheme["dummy_rows"] = 0
     time = _section("time", raw, dim)
     if time["dt_min"] > time["dt_max"]:
         raise CaseError("time.dt_min: expected no more than time.dt_max")

@@ -123,7 +123,8 @@ def _dedupe(x, l0, keep_first=0):
 
 
 def generate(case: Case):
-    """All initial particles of a case: (x (N, d), kind (N,)), fluid first, then walls, dummies.
+    """All initial particles of a case: (x (N, d), kind (N,), wall (N,)), fluid first, then
+    walls, then dummies; ``wall`` is the index of the case's wall entry (-1 for fluid).
 
     Raises CaseError when fluid blocks overlap each other or a wall, or particles fall
     outside the domain.  The global id of a particle is its row here.
@@ -161,19 +162,25 @@ def generate(case: Case):
             j = int(np.argmax(wrong))
             raise CaseError(f"fluid[{owner[j]}]: lies behind walls[{i}] (fluid particle at "
                             f"{_fmt(xf[j])} is on the dry side of the wall surface)")
-    rows = [[] for _ in range(case.scheme.dummy_rows + 1)]
-    for line in lines:
-        for k in range(len(rows)):
-            rows[k].append(points_along(offset_polyline(line, (0.5 + k) * l0), l0))
-    xw = np.vstack(rows[0]) if lines else np.zeros((0, 2))
-    xd = np.vstack([p for r in rows[1:] for p in r]) if lines and len(rows) > 1 else np.zeros((0, 2))
-    if case.scheme.wall_model != "dummy":
-        xd = np.zeros((0, 2))
+    nrows = 1 + (case.scheme.dummy_rows if case.scheme.wall_model == "dummy" else 0)
+    rows = [[] for _ in range(nrows)]
+    tags = [[] for _ in range(nrows)]
+    for i, line in enumerate(lines):
+        for k in range(nrows):
+            pts = points_along(offset_polyline(line, (0.5 + k) * l0), l0)
+            rows[k].append(pts)
+            tags[k].append(np.full(len(pts), i))
+    empty = np.zeros((0, 2))
+    xw = np.vstack(rows[0]) if lines else empty
+    xd = np.vstack([p for r in rows[1:] for p in r]) if lines and nrows > 1 else empty
+    tw = np.concatenate(tags[0]) if lines else np.zeros(0)
+    td = np.concatenate([t for r in tags[1:] for t in r]) if lines and nrows > 1 else np.zeros(0)
     xs = np.vstack([xf, xw, xd])
     kind = np.concatenate([np.full(len(xf), FLUID), np.full(len(xw), WALL),
                            np.full(len(xd), DUMMY)]).astype(np.int8)
+    wall = np.concatenate([np.full(len(xf), -1), tw, td]).astype(np.int32)
     keep = _dedupe(xs, l0, keep_first=len(xf))
-    xs, kind = xs[keep], kind[keep]
+    xs, kind, wall = xs[keep], kind[keep], wall[keep]
     lo, hi = np.array(case.domain.lower), np.array(case.domain.upper)
     out = ((xs < lo) | (xs > hi)).any(axis=1)
     if out.any():
@@ -181,7 +188,7 @@ def generate(case: Case):
         raise CaseError(f"domain: a {('fluid', 'wall', 'dummy')[kind[j]]} particle at "
                         f"{_fmt(xs[j])} falls outside the domain (leave "
                         f"{(case.scheme.dummy_rows + 1) * l0:.4g} m behind each wall)")
-    return np.ascontiguousarray(xs), kind
+    return np.ascontiguousarray(xs), kind, wall
 
 
 def _outside_closed(x, line):

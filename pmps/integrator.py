@@ -97,6 +97,7 @@ class Stepper:
         self.keep_system = False   # tests: keep the last assembled PPE (by global ids)
         self.last_system = None
         self.n_star = np.zeros(parts.n)
+        self.wall_beta = np.array([w.beta for w in case.walls] or [0.5])
 
     # -- helpers -----------------------------------------------------------
     def _exchange(self, halo, *owned):
@@ -124,15 +125,20 @@ class Stepper:
         no = p.n
         fluid = p.kind == FLUID
         X, U, K = self._exchange(halo, p.x, p.u, p.kind)
+        in_lap_all = K != DUMMY
 
-        # 1-2. explicit prediction: u* = u + dt (nu lap u + g) on fluid particles
+        # 1. start-of-step number density n^t (only the sources that use it)
+        need_nt = s.source in ("step", "step+relax", "mixed")
+        if need_nt or c.nu > 0.0:
+            ptr, idx = self._neighbours(X, no)
+        if need_nt:
+            with self.timers.phase("operators"):
+                n_t = ops.number_density(X, ptr, idx, no, c.re_n, c.kernel)
+        # 2. explicit prediction: u* = u + dt (nu lap u + g) on fluid particles
         with self.timers.phase("operators"):
             acc = np.broadcast_to(c.gravity, (no, c.dim)).copy()
-        if c.nu > 0.0:
-            ptr, idx = self._neighbours(X, no)
-            with self.timers.phase("operators"):
+            if c.nu > 0.0:
                 acc += c.nu * ops.laplacian_vector(X, U, ptr, idx, no, c.re_lap, c.kernel, c.lap_coef)
-        with self.timers.phase("operators"):
             u_star = np.where(fluid[:, None], p.u + dt * acc, 0.0)
             x_star = p.x + dt * u_star
         Xs, Us = self._exchange(halo, x_star, u_star)
@@ -150,38 +156,16 @@ class Stepper:
             raise Unstable(f"particles moved {moved:.3g} m in one step, more than the halo "
                            f"allows ({0.5 * self.halo_margin:.3g} m): lower time.courant or dt_max")
 
-        # 3-4. number density at r*, free surface (eq. 24), PPE unknowns
+        # 3-4. number density at r*, boundary conditions, PPE unknowns
         with self.timers.phase("operators"):
             n_star = ops.number_density(Xs, ptr, idx, no, c.re_n, c.kernel)
-            in_lap = p.kind != DUMMY
-            surface = in_lap & (n_star < s.surface_beta * c.n0)
-        unknown, start = self._number_unknowns(in_lap & ~surface)
-        (Unk,) = self._exchange(halo, unknown)
-        with self.timers.phase("assembly"):
-            diag_extra = np.full(no, s.compressibility * c.rho / dt ** 2)
-            A = ops.ppe_rows(Xs, ptr, idx, no, Unk, K != DUMMY, c.re_lap, c.kernel,
-                             c.lap_coef, diag_extra)
-            isolated = A[3] == 0.0
-        if dist.any(isolated.any() and s.compressibility == 0.0):
-            # a particle with no neighbour in the Laplacian cannot be solved for: it is
-            # a splash, so it is a surface particle (P = 0)
-            rows = np.flatnonzero(unknown >= 0)
-            surface[rows[isolated]] = True
-            unknown, start = self._number_unknowns(in_lap & ~surface)
-            (Unk,) = self._exchange(halo, unknown)
-            with self.timers.phase("assembly"):
-                A = ops.ppe_rows(Xs, ptr, idx, no, Unk, K != DUMMY, c.re_lap, c.kernel,
-                                 c.lap_coef, diag_extra)
-        rows = unknown >= 0
-        nloc = int(rows.sum())
-        # source: -lap P = relaxation rho/dt^2 (n* - n0)/n0   (eq. 11)
-        rhs = s.relaxation * c.rho / dt ** 2 * (n_star[rows] - c.n0) / c.n0
-        if self.keep_system:
-            self.last_system = dict(rows_gid=p.gid[rows], start=start, ptr=A[0], cols=A[1],
-                                    vals=A[2], rhs=rhs, gid_of_unknown=None)
-        with self.timers.phase("solve"):
-            sol, its = self.solver.solve(nloc, A[0], A[1], A[2], rhs)
-        self.ppe_iterations.append(its)
+            surface = self._surface(Xs, ptr, idx, no, n_star, K, fluid)
+        in_lap = p.kind != DUMMY
+        with self.timers.phase("operators"):
+            src = self._source(n_star, n_t if need_nt else None, fluid, dt, Xs, Us, ptr, idx, no,
+                               in_lap_all)
+        sol, rows, surface = self._solve_ppe(Xs, ptr, idx, no, in_lap, surface, src, dt, halo,
+                                             in_lap_all)
         pres = np.zeros(no)
         pres[rows] = sol
         if s.clamp_negative:
@@ -190,18 +174,98 @@ class Stepper:
         # 6. pressure gradient at r*, correction (eqs. 10, 22-23)
         (P,) = self._exchange(halo, pres)
         with self.timers.phase("operators"):
-            grad = ops.gradient_original(Xs, P, ptr, idx, no, K != DUMMY, c.re_n, c.kernel,
-                                         c.n0, fluid)
+            if s.gradient == "cmps":
+                pmin = ops.local_minimum(Xs, P, ptr, idx, no, in_lap_all, c.re_n)
+            else:
+                grad = ops.gradient_original(Xs, P, ptr, idx, no, in_lap_all, c.re_n, c.kernel,
+                                             c.n0, fluid)
+        if s.gradient == "cmps":
+            (Pmin,) = self._exchange(halo, pmin)
+            with self.timers.phase("operators"):
+                grad = ops.gradient_cmps(Xs, P, ptr, idx, no, in_lap_all, c.re_n, c.kernel,
+                                         c.n0, fluid, Pmin)
+        with self.timers.phase("operators"):
             du = -dt / c.rho * grad
-            p.u = u_star + du
-            p.x = x_star + dt * du
-            p.p = pres
-            p.surface = surface
-            self.n_star = n_star
+            u_new = u_star + du
+            x_new = x_star + dt * du
+        # 7. regularisation: XSPH on the advection velocity
+        if s.regularisation == "xsph" and s.xsph_epsilon > 0:
+            (Un,) = self._exchange(halo, u_new)
+            with self.timers.phase("operators"):
+                x_new += dt * s.xsph_epsilon * ops.smoothing(
+                    Xs, Un, ptr, idx, no, K == FLUID, c.re_n, c.kernel, c.n0, fluid)
+        p.u, p.x, p.p, p.surface = u_new, x_new, pres, surface
+        self.n_star = n_star
         self.t += dt
         self.step_count += 1
         self._remove_escaped()
         self.dt = self._next_dt()
+
+    def _surface(self, Xs, ptr, idx, no, n_star, K, fluid):
+        """Dirichlet (P = 0) flags of the owned rows (method.md section 4)."""
+        c, s, p = self.c, self.case.scheme, self.parts
+        rule = s.surface_rule
+        if rule == "single":
+            surf = n_star < s.surface_beta * c.n0
+        else:
+            n_lap = ops.number_density(Xs, ptr, idx, no, c.re_lap, c.kernel)
+            if rule == "two_radius":
+                surf = (n_star < s.surface_beta * c.n0) & (n_lap < s.surface_beta2 * c.n0_lap)
+            else:
+                surf = c.dim * n_lap / c.n0_lap < s.surface_divergence
+        wall = p.kind != FLUID
+        if s.wall_model == "single_layer":
+            # eq. 28: a wall particle with no fluid within re_n is inactive (out of the PPE,
+            # P = 0); eq. 29: an active one is a surface particle below beta_wall n0
+            active = ops.any_neighbour(Xs, ptr, idx, no, K == FLUID, c.re_n)
+            beta = self.wall_beta[np.maximum(p.wall, 0)]
+            surf = np.where(wall, ~active | (n_star < beta * c.n0), surf)
+        return surf & (p.kind != DUMMY)
+
+    def _source(self, n_star, n_t, fluid, dt, Xs, Us, ptr, idx, no, use):
+        """Right-hand side b of -lap P = b for every owned row (method.md section 3)."""
+        c, s = self.c, self.case.scheme
+        scale = c.rho / dt ** 2 / c.n0
+        if s.source == "original":
+            return s.relaxation * scale * (n_star - c.n0)
+        if s.source == "step":
+            return s.relaxation * scale * (n_star - n_t)
+        relax = np.where(fluid, s.gamma * (n_t - c.n0), 0.0)
+        if s.source == "step+relax":
+            return scale * (s.alpha * (n_star - n_t) + relax)
+        div = ops.divergence(Xs, Us, ptr, idx, no, use, c.re_n, c.kernel, c.n0)
+        return scale * (-dt * c.n0 * div + relax)     # mixed (Tanaka & Masunaga)
+
+    def _solve_ppe(self, Xs, ptr, idx, no, in_lap, surface, src, dt, halo, in_lap_all):
+        """Number the unknowns, assemble this rank's rows, solve (collective).
+
+        Returns the solution on the unknown rows, the row mask and the final surface
+        flags (a particle with no neighbour in the Laplacian becomes a surface particle).
+        """
+        c, s = self.c, self.case.scheme
+        diag_extra = np.full(no, s.compressibility * c.rho / dt ** 2)
+        for attempt in range(2):
+            unknown, start = self._number_unknowns(in_lap & ~surface)
+            (Unk,) = self._exchange(halo, unknown)
+            with self.timers.phase("assembly"):
+                A = ops.ppe_rows(Xs, ptr, idx, no, Unk, in_lap_all, c.re_lap, c.kernel,
+                                 c.lap_coef, diag_extra)
+            isolated = (A[3] == 0.0) & (s.compressibility == 0.0)
+            if not self.dist.any(isolated.any()):
+                break
+            # a particle with no neighbour in the Laplacian cannot be solved for: it is a
+            # splash, so it is a surface particle (P = 0)
+            surface = surface.copy()
+            surface[np.flatnonzero(unknown >= 0)[isolated]] = True
+        rows = unknown >= 0
+        rhs = src[rows]
+        if self.keep_system:
+            self.last_system = dict(rows_gid=self.parts.gid[rows], start=start, ptr=A[0],
+                                    cols=A[1], vals=A[2], rhs=rhs)
+        with self.timers.phase("solve"):
+            sol, its = self.solver.solve(int(rows.sum()), A[0], A[1], A[2], rhs)
+        self.ppe_iterations.append(its)
+        return sol, rows, surface
 
     def _number_unknowns(self, mask):
         """Global unknown numbers: this rank's unknowns are start, start+1, ...; -1 elsewhere."""

@@ -215,3 +215,124 @@ def probe_sums(x, p, use, point, radius):
         sw += w
         swp += w * p[j]
     return swp, sw
+
+
+@numba.njit(cache=True)
+def any_neighbour(x, indptr, indices, nrows, flag, re):
+    """True for rows with at least one neighbour j with flag[j] closer than re (f_fluid, eq. 28)."""
+    dim = x.shape[1]
+    out = np.zeros(nrows, dtype=np.bool_)
+    for i in range(nrows):
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not flag[j]:
+                continue
+            r2 = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+            if r2 < re * re:
+                out[i] = True
+                break
+    return out
+
+
+@numba.njit(cache=True)
+def divergence(x, u, indptr, indices, nrows, use, re, kernel, n0):
+    """<div u>_i = d/n0 sum_j (u_j - u_i) . r_ij / |r_ij|^2 w_ij over neighbours with use[j]."""
+    dim = x.shape[1]
+    out = np.zeros(nrows)
+    for i in range(nrows):
+        s = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = 0.0
+            dot = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+                dot += (u[j, a] - u[i, a]) * d
+            w = weight(np.sqrt(r2), re, kernel)
+            if w != 0.0:
+                s += dot / r2 * w
+        out[i] = s * dim / n0
+    return out
+
+
+@numba.njit(cache=True)
+def gradient_cmps(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, pmin):
+    """<grad P>_i = d/n0 sum_j (P_i + P_j - P_hat_i - P_hat_j) r_ij / |r_ij|^2 w_ij  (eq. 12).
+
+    ``pmin[j]`` is P_hat_j (the minimum over j and its neighbours) for every local
+    particle, ghosts included.  Antisymmetric pair terms: momentum-conserving.
+    """
+    dim = x.shape[1]
+    g = np.zeros((nrows, dim))
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+            w = weight(np.sqrt(r2), re, kernel)
+            if w == 0.0:
+                continue
+            s = (p[i] + p[j] - pmin[i] - pmin[j]) / r2 * w
+            for a in range(dim):
+                g[i, a] += s * (x[j, a] - x[i, a])
+        for a in range(dim):
+            g[i, a] *= dim / n0
+    return g
+
+
+@numba.njit(cache=True)
+def local_minimum(x, p, indptr, indices, nrows, use, re):
+    """P_hat_i: the minimum of P over i and its neighbours j (use[j]) within re."""
+    dim = x.shape[1]
+    out = np.empty(nrows)
+    for i in range(nrows):
+        m = p[i]
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j] or p[j] >= m:
+                continue
+            r2 = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+            if r2 < re * re:
+                m = p[j]
+        out[i] = m
+    return out
+
+
+@numba.njit(cache=True)
+def smoothing(x, u, indptr, indices, nrows, use, re, kernel, n0, rows):
+    """sum_j (u_j - u_i) w_ij / n0 over neighbours with use[j], for rows with rows[i] (XSPH)."""
+    dim = x.shape[1]
+    out = np.zeros((nrows, dim))
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = 0.0
+            for a in range(dim):
+                d = x[j, a] - x[i, a]
+                r2 += d * d
+            w = weight(np.sqrt(r2), re, kernel)
+            if w != 0.0:
+                for a in range(dim):
+                    out[i, a] += (u[j, a] - u[i, a]) * w
+        for a in range(dim):
+            out[i, a] /= n0
+    return out

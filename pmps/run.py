@@ -29,12 +29,13 @@ COLLECTIVE_ERRORS = (Unstable, SolverError, KeyboardInterrupt)
 
 def initial_particles(case: Case, dist: Distributor) -> Particles:
     """Generate the case's particles (identically on every rank) and keep this rank's slab."""
-    x, kind = geometry.generate(case)
+    x, kind, wall = geometry.generate(case)
     gid = np.arange(len(x), dtype=np.int64)
     dist.cuts = _initial_cuts(x, dist)
     mine = dist.owner(x) == dist.rank
     n = int(mine.sum())
-    return Particles(x[mine].copy(), np.zeros((n, case.dim)), np.zeros(n), kind[mine], gid[mine])
+    return Particles(x[mine].copy(), np.zeros((n, case.dim)), np.zeros(n), kind[mine], gid[mine],
+                     wall=wall[mine])
 
 
 def _initial_cuts(x, dist):

@@ -1,9 +1,10 @@
 """Small cases shared by the tests."""
 
 
-def small_tank(l0=0.01, width=0.2, depth=0.1, end=0.1, **scheme):
-    """A small hydrostatic tank case (dict) with the original scheme and its safeguards."""
-    s = dict(kernel="mps", relaxation=0.2, clamp_negative=True, collision=True)
+def small_tank(l0=0.01, width=0.2, depth=0.1, end=0.1, preset="original", **scheme):
+    """A small hydrostatic tank case (dict); the original scheme (with its safeguards) unless
+    another preset or scheme keys are given."""
+    s = dict(preset=preset)
     s.update(scheme)
     return {
         "name": "tank",

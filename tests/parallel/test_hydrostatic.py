@@ -20,7 +20,7 @@ pytestmark = [pytest.mark.mpi, pytest.mark.slow]
 def test_hydrostatic_original_scheme(comm, shared_tmp):
     if comm.size > 2:
         pytest.skip("the 2 s still tank is checked on 1 and 2 ranks")
-    case = load(ROOT / "cases" / "hydrostatic.yaml", ["output.progress=0"])
+    case = load(ROOT / "cases" / "hydrostatic.yaml", ["output.progress=0", "scheme.preset=original"])
     out = shared_tmp / "hydrostatic"
     Run(case, str(out), Distributor(comm, axis=case.parallel.axis), quiet=True).run()
     ok, msg = True, ""
