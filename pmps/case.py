@@ -71,9 +71,10 @@ SCHEMA = {
         {
             "lower": Key("vector", REQUIRED, "Lower corner of a block of water [m]."),
             "upper": Key("vector", REQUIRED, "Upper corner of the block [m]. The block is "
-                         "filled with a square lattice of spacing l0 whose particles sit "
-                         "at cell centres (l0/2 inside each face), so a block of height H "
-                         "holds H/l0 rows."),
+                         "filled from its lower corner with a square lattice of spacing l0 "
+                         "whose particles sit at cell centres (l0/2 inside each face): "
+                         "floor(L/l0) particles along a side of length L, so a side that is "
+                         "not a whole number of l0 is filled short of its upper face."),
         },
         "Blocks of fluid at rest at t = 0.",
         many=True,
@@ -205,6 +206,31 @@ SCHEMA = {
         "Named points where pressure is recorded in probes.csv [Pa].",
         many=True,
     ),
+    "monitors": Section(
+        {
+            "name": Key("str", REQUIRED, "Column header in probes.csv."),
+            "type": Key(("choice", ("extent", "density")), REQUIRED,
+                        "extent: the largest coordinate along `axis` of the fluid particles "
+                        "that lie within `band` l0 of `band_from` along `band_axis`, minus "
+                        "`origin` [m] (a surge front, a residual column height); density: "
+                        "the mean n*/n0 over interior (non-surface) fluid particles [-]."),
+            "axis": Key("int0+", 0, "extent: the axis measured along."),
+            "band_axis": Key("int0+", None, "extent: the axis of the band (default: the last "
+                             "axis if `axis` is 0, else axis 0)."),
+            "band_from": Key("float", 0.0, "extent: where the band starts along band_axis "
+                             "(a wall surface) [m]."),
+            "band": Key("float+", 2.0, "extent: width of the band, in units of l0."),
+            "origin": Key("float", 0.0, "extent: the value is measured from this coordinate [m]."),
+            "particle_radius": Key("bool", False, "extent: add l0/2, the half-width a "
+                                   "particle stands for, to the furthest particle centre."),
+            "reference": Key("str", None, "Reference data to plot against (a file of "
+                             "pmps/data, e.g. martin_moyce_1952_front_n2_2_table2.csv)."),
+            "scale": Key("float+", None, "Length scale of the reference data [m] (the "
+                         "column width a of a dam break)."),
+        },
+        "Quantities written to probes.csv beside the probes, every probe row.",
+        many=True,
+    ),
     "solver": Section(
         {
             "prefix": Key("str", "ppe_", "PETSc options prefix of the pressure solver."),
@@ -317,6 +343,20 @@ class Probe:
 
 
 @dataclass(frozen=True)
+class Monitor:
+    name: str
+    type: str
+    axis: int
+    band_axis: int
+    band_from: float
+    band: float
+    origin: float
+    particle_radius: bool
+    reference: str | None
+    scale: float | None
+
+
+@dataclass(frozen=True)
 class Solver:
     prefix: str
     options: dict
@@ -341,6 +381,7 @@ class Case:
     time: Time
     output: Output
     probes: tuple
+    monitors: tuple
     solver: Solver
     parallel: Parallel
     source_file: str | None = None
@@ -374,6 +415,11 @@ def _check_leaf(path, typ, v, dim):
             fail("true or false")
         return v
     if typ in ("float", "float+", "float0+", "fraction"):
+        if isinstance(v, str):   # YAML 1.1 reads 1e-3 (no dot) as a string
+            try:
+                v = float(v)
+            except ValueError:
+                fail("a number")
         if not _is_number(v):
             fail("a number")
         v = float(v)
@@ -501,6 +547,24 @@ def _build(raw: dict, source_file=None) -> Case:
             p["radius"] = scheme["re_n"]
         if not _inside(p["position"], domain):
             raise CaseError(f"probes[{i}].position: {list(p['position'])} is outside the domain")
+    monitors = _section("monitors", raw, dim)
+    for i, m in enumerate(monitors):
+        if m["name"] in names or m["name"] == "time" or "," in m["name"]:
+            raise CaseError(f"monitors[{i}].name: expected a name unique among probes and "
+                            f"monitors, without commas (not 'time'), got {m['name']!r}")
+        names.add(m["name"])
+        if m["band_axis"] is None:
+            m["band_axis"] = dim - 1 if m["axis"] == 0 else 0
+        for k in ("axis", "band_axis"):
+            if m[k] >= dim:
+                raise CaseError(f"monitors[{i}].{k}: expected an axis below {dim}, got {m[k]}")
+        if m["reference"] is not None:
+            from .references import REFERENCES
+            if m["reference"] not in REFERENCES:
+                raise CaseError(f"monitors[{i}].reference: expected one of "
+                                + ", ".join(REFERENCES) + f", got {m['reference']!r}")
+            if m["scale"] is None:
+                raise CaseError(f"monitors[{i}].scale: missing (needed with reference)")
     solver = _section("solver", raw, dim)
     par = _section("parallel", raw, dim)
     if par["axis"] is None:
@@ -518,6 +582,7 @@ def _build(raw: dict, source_file=None) -> Case:
         walls=tuple(Wall(**w) for w in walls),
         physics=Physics(**physics), scheme=Scheme(**scheme), time=Time(**time),
         output=Output(**output), probes=tuple(Probe(**p) for p in probes),
+        monitors=tuple(Monitor(**m) for m in monitors),
         solver=Solver(**solver), parallel=Parallel(**par), source_file=source_file,
     )
 
@@ -561,6 +626,8 @@ def parse_override(text: str):
     parts = [p for p in key.strip().split(".") if p]
     if not parts:
         raise CaseError(f"--set {text}: empty key")
+    if not value.strip():
+        raise CaseError(f"--set {text}: expected a value after '='")
     try:
         val = yaml.safe_load(value)
     except yaml.YAMLError:

@@ -72,14 +72,31 @@ def offset_polyline(line: Polyline, s: float) -> Polyline:
 
 
 def points_along(line: Polyline, l0: float) -> np.ndarray:
-    """Points at spacing close to l0 along every segment (segment ends included once)."""
+    """Points along every segment, segment ends included once.
+
+    A segment between two joints gets round(L/l0) equal intervals (close to l0).  A
+    segment that ends free (an open polyline's first or last) gets exact steps of l0
+    from its joint, so the rows of a tank's side wall stay on the fluid lattice; it
+    stops at the last step that fits before the free end.
+    """
     a, b = line.segments()
+    nseg = len(a)
     pts = []
     for k, (pa, pb) in enumerate(zip(a, b)):
         length = float(np.linalg.norm(pb - pa))
-        n = max(1, int(round(length / l0)))
-        last = (not line.closed) and k == len(a) - 1
-        t = np.arange(n + 1 if last else n) / n
+        free_start = (not line.closed) and k == 0
+        free_end = (not line.closed) and k == nseg - 1
+        if free_start and not free_end:
+            # measure from the joint at pb back towards the free end pa
+            n = int(np.floor(length / l0 + 1e-6))
+            t = 1.0 - np.arange(n, 0, -1) * l0 / length     # excludes the joint itself
+            t = t[t >= -1e-9]
+        elif free_end:
+            n = int(np.floor(length / l0 + 1e-6))
+            t = np.arange(n + 1) * l0 / length              # from the joint (or first point)
+        else:
+            n = max(1, int(round(length / l0)))
+            t = np.arange(n) / n
         pts.append(pa[None, :] + t[:, None] * (pb - pa)[None, :])
     return np.vstack(pts)
 
@@ -99,12 +116,13 @@ def distance_to_segments(x: np.ndarray, a: np.ndarray, b: np.ndarray):
 
 
 def fluid_block(lower, upper, l0) -> np.ndarray:
-    """Lattice points at cell centres of spacing l0 inside the box lower..upper."""
+    """Lattice points at cell centres of spacing l0 in the box lower..upper, from its lower
+    corner: floor(L/l0) points along a side of length L."""
     axes = []
     for lo, hi in zip(lower, upper):
-        n = int(round((hi - lo) / l0))
-        if n < 1 or abs(n * l0 - (hi - lo)) > 1e-6 * l0:
-            raise ValueError(f"block side {hi - lo} m is not a whole number of l0 = {l0} m")
+        n = int(np.floor((hi - lo) / l0 + 1e-6))
+        if n < 1:
+            raise ValueError(f"block side {hi - lo:.4g} m is shorter than l0 = {l0} m")
         axes.append(lo + (np.arange(n) + 0.5) * l0)
     grids = np.meshgrid(*axes, indexing="ij")
     return np.column_stack([g.ravel() for g in grids])

@@ -16,10 +16,16 @@ KERNELS = {"mps": MPS, "wendland": WENDLAND}
 
 @numba.njit(cache=True, inline="always")
 def weight(r, re, kernel):
-    """w(r) for one distance r [m] and radius re [m]; 0 for r >= re (and at r = 0 for mps)."""
-    if r >= re or r <= 0.0:
+    """w(r) for one distance r [m] and radius re [m]; 0 for r >= re.
+
+    The mps kernel is singular at r = 0: coincident particles get 0 there (they carry
+    no direction either); the Wendland kernel is 1 at r = 0.
+    """
+    if r >= re:
         return 0.0
     if kernel == MPS:
+        if r <= 0.0:
+            return 0.0
         return re / r - 1.0
     q = r / re
     a = 1.0 - q

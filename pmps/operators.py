@@ -146,7 +146,7 @@ def gradient_original(x, p, indptr, indices, nrows, use, re, kernel, n0, rows):
                 d = x[j, a] - x[i, a]
                 r2 += d * d
             w = weight(np.sqrt(r2), re, kernel)
-            if w == 0.0:
+            if w == 0.0 or r2 == 0.0:
                 continue
             s = (p[j] - pmin) / r2 * w
             for a in range(dim):
@@ -255,7 +255,7 @@ def divergence(x, u, indptr, indices, nrows, use, re, kernel, n0):
                 r2 += d * d
                 dot += (u[j, a] - u[i, a]) * d
             w = weight(np.sqrt(r2), re, kernel)
-            if w != 0.0:
+            if w != 0.0 and r2 > 0.0:
                 s += dot / r2 * w
         out[i] = s * dim / n0
     return out
@@ -282,7 +282,7 @@ def gradient_cmps(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, pmin)
                 d = x[j, a] - x[i, a]
                 r2 += d * d
             w = weight(np.sqrt(r2), re, kernel)
-            if w == 0.0:
+            if w == 0.0 or r2 == 0.0:
                 continue
             s = (p[i] + p[j] - pmin[i] - pmin[j]) / r2 * w
             for a in range(dim):

@@ -1,0 +1,571 @@
+"""Serial checks of the numba kernels (pmps.kernels, pmps.neighbours, pmps.operators).
+
+Every kernel is compared with a "numpy twin": a plain O(N^2) brute-force numpy
+version of the formula of method.md section 2, written here independently of the
+cell lists and CSR loops of pmps.  The point sets are small jittered square lattices
+of spacing l0 = 0.01 m (seeded), so every particle has neighbours, and every test
+runs with both kernels (mps = 0, wendland = 1).  On top of the twins there are
+analytic checks on perfect lattices (n0 by hand, Laplacian of a quadratic, gradient
+of a linear field, collision of two particles).
+"""
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from pmps import kernels, neighbours, operators
+
+L0 = 0.01
+RE_N = 2.1 * L0
+RE_LAP = 4.0 * L0
+KERNELS = [pytest.param(kernels.MPS, id="mps"), pytest.param(kernels.WENDLAND, id="wendland")]
+
+
+# ---------------------------------------------------------------------------
+# The numpy twins.
+# ---------------------------------------------------------------------------
+def w_np(r, re, kernel):
+    """Weight of method.md section 2 for an array of distances; 0 for r >= re and r <= 0."""
+    r = np.asarray(r, dtype=float)
+    out = np.zeros_like(r)
+    m = (r > 0.0) & (r < re)
+    if kernel == 0:
+        out[m] = re / r[m] - 1.0
+    else:
+        q = r[m] / re
+        out[m] = (1.0 - q) ** 4 * (1.0 + 4.0 * q)
+    return out
+
+
+def pair_vectors(x):
+    """r_ij = x_j - x_i as an (N, N, d) array and |r_ij| as (N, N)."""
+    rij = x[None, :, :] - x[:, None, :]
+    return rij, np.sqrt((rij ** 2).sum(axis=2))
+
+
+def neighbours_np(x, nrows, radius):
+    _, r = pair_vectors(x)
+    return [set(int(j) for j in np.flatnonzero(r[i] < radius) if j != i) for i in range(nrows)]
+
+
+def number_density_np(x, nrows, re, kernel):
+    _, r = pair_vectors(x)
+    w = w_np(r[:nrows], re, kernel)
+    w[np.arange(nrows), np.arange(nrows)] = 0.0          # j != i
+    return w.sum(axis=1)
+
+
+def laplacian_np(x, f, nrows, re, kernel, coef):
+    _, r = pair_vectors(x)
+    w = w_np(r[:nrows], re, kernel)
+    w[np.arange(nrows), np.arange(nrows)] = 0.0
+    return coef * np.einsum("ij,ijb->ib", w, f[None, :, :] - f[:nrows, None, :])
+
+
+def ppe_dense_np(x, nrows, unknown, in_lap, re, kernel, coef, diag_extra):
+    """Dense A = -<lap> over the unknowns, indexed by the unknown numbers, and sum_j w_ij per row."""
+    _, r = pair_vectors(x)
+    nu = int(unknown.max()) + 1
+    A = np.zeros((nu, nu))
+    sums = {}
+    for i in range(nrows):
+        if unknown[i] < 0:
+            continue
+        w = w_np(r[i], re, kernel)
+        w[i] = 0.0
+        w[~in_lap] = 0.0
+        A[unknown[i], unknown[i]] = coef * w.sum() + diag_extra[i]
+        for j in np.flatnonzero((w > 0) & (unknown >= 0)):
+            A[unknown[i], unknown[j]] = -coef * w[j]
+        sums[i] = w.sum()
+    return A, sums
+
+
+def gradient_np(x, p, nrows, use, re, kernel, n0, rows):
+    rij, r = pair_vectors(x)
+    d = x.shape[1]
+    g = np.zeros((nrows, d))
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        nb = use & (r[i] < re) & (np.arange(len(x)) != i)
+        phat = min(p[i], p[nb].min()) if nb.any() else p[i]
+        w = w_np(r[i], re, kernel)
+        w[~nb] = 0.0
+        s = np.zeros(len(x))
+        s[nb] = (p[nb] - phat) * w[nb] / r[i, nb] ** 2
+        g[i] = d / n0 * (s[:, None] * rij[i]).sum(axis=0)
+    return g
+
+
+def collision_np(x, u, movable, nrows, dist, e):
+    rij, r = pair_vectors(x)
+    du = np.zeros((nrows, x.shape[1]))
+    for i in range(nrows):
+        if not movable[i]:
+            continue
+        for j in range(len(x)):
+            if j == i or r[i, j] == 0.0 or r[i, j] >= dist:
+                continue
+            n = rij[i, j] / r[i, j]
+            vn = (u[i] - u[j]) @ n
+            if vn > 0:
+                du[i] -= (1 + e) * (0.5 if movable[j] else 1.0) * vn * n
+    return du
+
+
+def probe_np(x, p, use, point, radius):
+    r = np.sqrt(((x - point) ** 2).sum(axis=1))
+    m = use & (r < radius)
+    q = r[m] / radius
+    w = (1 - q) ** 4 * (1 + 4 * q)
+    return (w * p[m]).sum(), w.sum()
+
+
+def lattice_constants_np(dim, l0, re_n, re_lap, kernel):
+    """n0, n0_lap, lambda summed over an explicit lattice of +-5 l0 around the origin."""
+    r = []
+    for k in itertools.product(range(-5, 6), repeat=dim):
+        if any(k):
+            r.append(l0 * math.sqrt(sum(c * c for c in k)))
+    r = np.array(r)
+    wn, wl = w_np(r, re_n, kernel), w_np(r, re_lap, kernel)
+    return wn.sum(), wl.sum(), (r ** 2 * wl).sum() / wl.sum()
+
+
+def csr_rows(indptr, indices):
+    return [set(int(j) for j in indices[indptr[i]:indptr[i + 1]]) for i in range(len(indptr) - 1)]
+
+
+# ---------------------------------------------------------------------------
+# Point sets.
+# ---------------------------------------------------------------------------
+def jittered(shape, seed, jitter=0.2, corner=(0.013, -0.027, 0.004)):
+    """A square (cubic) lattice of spacing L0, each point moved by up to +-jitter l0 per axis."""
+    rng = np.random.default_rng(seed)
+    axes = [np.arange(n) * L0 for n in shape]
+    g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(shape))
+    g = g + np.array(corner[:len(shape)])
+    return g + rng.uniform(-jitter, jitter, g.shape) * L0
+
+
+@pytest.fixture
+def x2():
+    return jittered((10, 6), seed=1)              # 60 points in 2D
+
+
+@pytest.fixture
+def x3():
+    return jittered((4, 4, 4), seed=2)            # 64 points in 3D
+
+
+def perfect_lattice(dim, half, centre):
+    """A perfect lattice of (2 half + 1)^dim points; returns (x, index of the centre point)."""
+    k = np.arange(-half, half + 1) * L0
+    g = np.stack(np.meshgrid(*([k] * dim), indexing="ij"), axis=-1).reshape(-1, dim)
+    c = int(np.flatnonzero((g == 0).all(axis=1))[0])
+    return g + np.asarray(centre), c
+
+
+def nlist(x, nrows, radius):
+    return neighbours.neighbour_lists(x, nrows, radius, x.min(axis=0))
+
+
+# ---------------------------------------------------------------------------
+# kernels.weight and kernels.lattice_constants
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_weight_matches_twin(kernel):
+    re = RE_LAP
+    r = np.concatenate([np.linspace(1e-4, 1.2, 241) * re, [re, re * (1 - 1e-12), 2 * re]])
+    got = np.array([kernels.weight(v, re, kernel) for v in r])
+    np.testing.assert_allclose(got, w_np(r, re, kernel), rtol=1e-13, atol=0)
+    assert (got[r >= re] == 0.0).all()
+    assert (got[r < re] > 0.0).all()
+
+
+def test_weight_values_by_hand():
+    re = 0.03
+    assert kernels.weight(0.015, re, kernels.MPS) == pytest.approx(1.0, rel=1e-14)   # re/(re/2) - 1
+    assert kernels.weight(0.01, re, kernels.MPS) == pytest.approx(2.0, rel=1e-14)
+    assert kernels.weight(0.0, re, kernels.MPS) == 0.0                               # documented
+    # wendland at q = 1/2: (1/2)^4 (1 + 2) = 3/16;  at q -> 0 it tends to 1
+    assert kernels.weight(0.015, re, kernels.WENDLAND) == pytest.approx(3.0 / 16.0, rel=1e-14)
+    assert kernels.weight(1e-9 * re, re, kernels.WENDLAND) == pytest.approx(1.0, rel=1e-7)
+    assert kernels.weight(re, re, kernels.WENDLAND) == 0.0
+
+
+def test_lattice_constants_n0_by_hand_mps_2d():
+    # neighbours of an interior point within re_n = 2.1 l0: 4 at l0, 4 at sqrt2 l0, 4 at 2 l0
+    # (sqrt5 l0 = 2.236 l0 is outside).  w = re/r - 1 with r in units of l0:
+    offsets = [(1, 0), (-1, 0), (0, 1), (0, -1),
+               (1, 1), (1, -1), (-1, 1), (-1, -1),
+               (2, 0), (-2, 0), (0, 2), (0, -2)]
+    expected = sum(2.1 / math.hypot(a, b) - 1.0 for a, b in offsets)
+    assert expected == pytest.approx(4 * (2.1 - 1) + 4 * (2.1 / math.sqrt(2) - 1) + 4 * (2.1 / 2 - 1))
+    n0, _, _ = kernels.lattice_constants(2, L0, RE_N, RE_LAP, "mps")
+    assert n0 == pytest.approx(expected, rel=1e-13)
+    assert n0 == pytest.approx(6.539697, rel=1e-6)
+    # the same twelve offsets with the wendland formula
+    q = [math.hypot(a, b) / 2.1 for a, b in offsets]
+    n0w, _, _ = kernels.lattice_constants(2, L0, RE_N, RE_LAP, "wendland")
+    assert n0w == pytest.approx(sum((1 - t) ** 4 * (1 + 4 * t) for t in q), rel=1e-13)
+
+
+# Regression: weight() used to return 0 at r = 0 for both kernels.
+def test_wendland_weight_is_one_at_zero():
+    assert kernels.weight(0.0, RE_N, kernels.WENDLAND) == 1.0
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("dim,re_n,re_lap", [(2, 2.1, 4.0), (2, 2.1, 3.1), (3, 2.1, 3.1)])
+def test_lattice_constants_match_twin(kernel, dim, re_n, re_lap):
+    got = kernels.lattice_constants(dim, L0, re_n * L0, re_lap * L0, kernel)
+    want = lattice_constants_np(dim, L0, re_n * L0, re_lap * L0, kernel)
+    np.testing.assert_allclose(got, want, rtol=1e-12)
+    # n0 is dimensionless (independent of l0), lambda is an area [m^2] (scales as l0^2)
+    half = kernels.lattice_constants(dim, 0.5 * L0, re_n * 0.5 * L0, re_lap * 0.5 * L0, kernel)
+    assert half[0] == pytest.approx(got[0], rel=1e-12)
+    assert half[1] == pytest.approx(got[1], rel=1e-12)
+    assert half[2] == pytest.approx(0.25 * got[2], rel=1e-12)
+
+
+# ---------------------------------------------------------------------------
+# neighbours.neighbour_lists
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("radius", [RE_N, RE_LAP])
+def test_neighbour_lists_2d_match_twin(x2, radius):
+    ptr, idx = nlist(x2, len(x2), radius)
+    assert ptr[0] == 0 and ptr[-1] == len(idx)
+    rows = csr_rows(ptr, idx)
+    assert rows == neighbours_np(x2, len(x2), radius)
+    # no duplicates inside a row
+    assert all(ptr[i + 1] - ptr[i] == len(rows[i]) for i in range(len(x2)))
+    assert min(len(s) for s in rows) >= 3      # the point set really has neighbours
+
+
+def test_neighbour_lists_rows_and_origin(x2):
+    # only the first nrows are rows (the rest are ghosts, searched but not listed);
+    # the cell origin anywhere, even inside or above the cloud, gives the same lists
+    want = neighbours_np(x2, 40, RE_LAP)
+    for origin in (x2.min(axis=0), np.array([0.123, -0.5]), x2.mean(axis=0), x2.max(axis=0) + 1.0):
+        ptr, idx = neighbours.neighbour_lists(x2, 40, RE_LAP, origin)
+        assert len(ptr) == 41
+        assert csr_rows(ptr, idx) == want
+    assert any(j >= 40 for s in want for j in s)   # ghosts do appear as neighbours
+
+
+def test_neighbour_lists_3d_match_twin(x3):
+    ptr, idx = nlist(x3, len(x3), RE_N)
+    assert csr_rows(ptr, idx) == neighbours_np(x3, len(x3), RE_N)
+
+
+def test_neighbour_lists_radius_is_exclusive():
+    # binary-exact coordinates (spacing 0.25): points at exactly the radius are not neighbours,
+    # as w(re) = 0; the twin uses the same strict '<'
+    g = np.stack(np.meshgrid(np.arange(5) * 0.25, np.arange(5) * 0.25, indexing="ij"), -1)
+    x = g.reshape(-1, 2)
+    ptr, idx = neighbours.neighbour_lists(x, len(x), 0.5, np.zeros(2))
+    assert csr_rows(ptr, idx) == neighbours_np(x, len(x), 0.5)
+    centre = 12                                       # (0.5, 0.5): 4 at 0.25, 4 at 0.354
+    assert ptr[centre + 1] - ptr[centre] == 8
+
+
+def test_neighbour_lists_perfect_lattice_counts():
+    x, c = perfect_lattice(2, 5, (0.3, 0.2))
+    ptr, idx = nlist(x, len(x), RE_N)
+    assert ptr[c + 1] - ptr[c] == 12                 # l0, sqrt2 l0 and 2 l0 rings
+    x3, c3 = perfect_lattice(3, 3, (0.1, 0.2, 0.3))
+    ptr, idx = nlist(x3, len(x3), RE_N)
+    assert ptr[c3 + 1] - ptr[c3] == 6 + 12 + 8 + 6   # 1, sqrt2, sqrt3, 2 (sqrt5 > 2.1)
+
+
+# ---------------------------------------------------------------------------
+# operators.number_density
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_number_density_2d_matches_twin(x2, kernel):
+    # one list built for the larger radius serves the smaller operator radius
+    ptr, idx = nlist(x2, len(x2), RE_LAP)
+    got = operators.number_density(x2, ptr, idx, len(x2), RE_N, kernel)
+    np.testing.assert_allclose(got, number_density_np(x2, len(x2), RE_N, kernel), rtol=1e-12)
+    assert got.min() > 0
+    # rows only: the first 45, with the rest as ghosts
+    ptr, idx = nlist(x2, 45, RE_N)
+    got = operators.number_density(x2, ptr, idx, 45, RE_N, kernel)
+    np.testing.assert_allclose(got, number_density_np(x2, 45, RE_N, kernel), rtol=1e-12)
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_number_density_3d_matches_twin(x3, kernel):
+    ptr, idx = nlist(x3, len(x3), RE_N)
+    got = operators.number_density(x3, ptr, idx, len(x3), RE_N, kernel)
+    np.testing.assert_allclose(got, number_density_np(x3, len(x3), RE_N, kernel), rtol=1e-12)
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("dim", [2, 3])
+def test_number_density_perfect_lattice_is_n0(kernel, dim):
+    x, c = perfect_lattice(dim, 3, (0.05,) * dim)
+    ptr, idx = nlist(x, len(x), RE_N)
+    n = operators.number_density(x, ptr, idx, len(x), RE_N, kernel)
+    n0, _, _ = kernels.lattice_constants(dim, L0, RE_N, RE_LAP, kernel)
+    assert n[c] == pytest.approx(n0, rel=1e-12)
+
+
+# ---------------------------------------------------------------------------
+# operators.laplacian_vector
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_laplacian_matches_twin(x2, kernel):
+    rng = np.random.default_rng(3)
+    f = rng.normal(size=(len(x2), 3))
+    coef = 1.7e4
+    nrows = 50
+    ptr, idx = nlist(x2, nrows, RE_LAP)
+    got = operators.laplacian_vector(x2, f, ptr, idx, nrows, RE_LAP, kernel, coef)
+    want = laplacian_np(x2, f, nrows, RE_LAP, kernel, coef)
+    assert got.shape == (nrows, 3)
+    np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_laplacian_of_quadratic_on_lattice(kernel):
+    # f = x^2 + y^2 (shifted centre, so the linear part of f_j - f_i is there too):
+    # with coef = 2d/(lambda n0_lap) the MPS Laplacian is exact for quadratics on a
+    # perfect lattice (the linear term cancels by symmetry, the quadratic one is lambda
+    # by definition); measured: 4 to ~1e-14.
+    x, c = perfect_lattice(2, 5, (0.3, 0.2))
+    _, n0_lap, lam = kernels.lattice_constants(2, L0, RE_N, RE_LAP, kernel)
+    f = np.column_stack([(x ** 2).sum(axis=1), 3.0 + x @ [2.0, -5.0]])   # quadratic, linear
+    ptr, idx = nlist(x, len(x), RE_LAP)
+    lap = operators.laplacian_vector(x, f, ptr, idx, len(x), RE_LAP, kernel, 4.0 / (lam * n0_lap))
+    assert lap[c, 0] == pytest.approx(4.0, rel=1e-9)
+    assert abs(lap[c, 1]) < 1e-9                    # Laplacian of a linear field: 0
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_laplacian_of_quadratic_3d(kernel):
+    x, c = perfect_lattice(3, 3, (0.1, 0.2, 0.3))
+    _, n0_lap, lam = kernels.lattice_constants(3, L0, RE_N, 3.1 * L0, kernel)
+    f = (x ** 2).sum(axis=1)[:, None]
+    ptr, idx = nlist(x, len(x), 3.1 * L0)
+    lap = operators.laplacian_vector(x, f, ptr, idx, len(x), 3.1 * L0, kernel, 6.0 / (lam * n0_lap))
+    assert lap[c, 0] == pytest.approx(6.0, rel=1e-9)
+
+
+# ---------------------------------------------------------------------------
+# operators.ppe_rows
+# ---------------------------------------------------------------------------
+def ppe_setup(x, seed):
+    """unknown: a shuffled numbering of all points but one Dirichlet point (-1)."""
+    rng = np.random.default_rng(seed)
+    n = len(x)
+    fixed = 17
+    unknown = np.full(n, -1, dtype=np.int64)
+    free = np.flatnonzero(np.arange(n) != fixed)
+    unknown[free] = rng.permutation(len(free))
+    return unknown, fixed, rng
+
+
+def csr_to_dense(x, unknown, nrows, ptr, cols, vals):
+    nu = int(unknown.max()) + 1
+    A = np.zeros((nu, nu))
+    rows_i = np.flatnonzero(unknown[:nrows] >= 0)
+    assert len(ptr) == len(rows_i) + 1
+    for r, i in enumerate(rows_i):
+        c = cols[ptr[r]:ptr[r + 1]]
+        assert len(set(c.tolist())) == len(c), "a column appears twice in a row"
+        A[unknown[i], c] += vals[ptr[r]:ptr[r + 1]]
+    return A, rows_i
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_ppe_rows_symmetric_and_dominant(x2, kernel):
+    unknown, fixed, rng = ppe_setup(x2, 4)
+    n = len(x2)
+    in_lap = np.ones(n, dtype=np.bool_)
+    _, n0_lap, lam = kernels.lattice_constants(2, L0, RE_N, RE_LAP, kernel)
+    coef = 4.0 / (lam * n0_lap)
+    diag_extra = rng.uniform(0.0, 10.0, n)
+    ptr, idx = nlist(x2, n, RE_LAP)
+    ptr_a, cols, vals, diag_w = operators.ppe_rows(x2, ptr, idx, n, unknown, in_lap, RE_LAP,
+                                                   kernel, coef, diag_extra)
+    A, rows_i = csr_to_dense(x2, unknown, n, ptr_a, cols, vals)
+    want, sums = ppe_dense_np(x2, n, unknown, in_lap, RE_LAP, kernel, coef, diag_extra)
+    scale = np.abs(want).max()
+    np.testing.assert_allclose(A, want, rtol=1e-12, atol=1e-13 * scale)
+    # the global columns are the unknown numbers of i and of its unknown neighbours
+    for r, i in enumerate(rows_i):
+        expect = {int(unknown[i])} | {int(unknown[j]) for j in neighbours_np(x2, n, RE_LAP)[i]
+                                      if unknown[j] >= 0}
+        assert set(cols[ptr_a[r]:ptr_a[r + 1]].tolist()) == expect
+    # diag = coef sum_j w_ij + diag_extra; diag_w = sum_j w_ij
+    np.testing.assert_allclose(diag_w, [sums[i] for i in rows_i], rtol=1e-12)
+    np.testing.assert_allclose(np.diag(A)[unknown[rows_i]], coef * diag_w + diag_extra[rows_i],
+                               rtol=1e-12)
+    # symmetric, diagonally dominant; rows next to the Dirichlet point strictly
+    np.testing.assert_allclose(A, A.T, rtol=0, atol=1e-13 * scale)
+    rowsum = A.sum(axis=1)
+    assert (rowsum >= -1e-12 * scale).all()
+    _, r = pair_vectors(x2)
+    near = [unknown[i] for i in range(n) if i != fixed and r[i, fixed] < RE_LAP]
+    extra = {unknown[i]: diag_extra[i] for i in range(n) if i != fixed}
+    for u in near:
+        assert rowsum[u] > extra[u] + 1e-9 * scale
+    # with a Dirichlet point in a connected cloud the matrix is positive definite
+    assert np.linalg.eigvalsh(A).min() > 0
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_ppe_rows_ghosts_dummies_and_fixed(x2, kernel):
+    # rows 0..44 owned, 45..59 ghosts (with their own unknown numbers); some points are
+    # dummies (not in the Laplacian, unknown -1), some surface (in it, unknown -1)
+    n, nrows = len(x2), 45
+    rng = np.random.default_rng(5)
+    in_lap = rng.random(n) > 0.2
+    fixed = (rng.random(n) < 0.15) | ~in_lap
+    unknown = np.full(n, -1, dtype=np.int64)
+    unknown[~fixed] = rng.permutation(int((~fixed).sum()))
+    diag_extra = np.zeros(n)
+    ptr, idx = nlist(x2, nrows, RE_LAP)
+    ptr_a, cols, vals, diag_w = operators.ppe_rows(x2, ptr, idx, nrows, unknown, in_lap, RE_LAP,
+                                                   kernel, 2.0e3, diag_extra)
+    A, rows_i = csr_to_dense(x2, unknown, nrows, ptr_a, cols, vals)
+    want, sums = ppe_dense_np(x2, nrows, unknown, in_lap, RE_LAP, kernel, 2.0e3, diag_extra)
+    np.testing.assert_allclose(A, want, rtol=1e-12, atol=1e-13 * np.abs(want).max())
+    np.testing.assert_allclose(diag_w, [sums[i] for i in rows_i], rtol=1e-12)
+    assert ptr_a.dtype == np.int32 and cols.dtype == np.int32
+    assert len(cols) == ptr_a[-1] == len(vals)
+    # every column is an unknown number (never a local index of a fixed/dummy point)
+    assert set(cols.tolist()) <= set(unknown[unknown >= 0].tolist())
+
+
+def test_ppe_rows_isolated_row():
+    # a particle with no neighbour: one entry, diagonal diag_extra only, diag_w = 0
+    x = np.array([[0.0, 0.0], [1.0, 1.0]])
+    unknown = np.array([0, 1])
+    ptr, idx = nlist(x, 2, RE_LAP)
+    p, c, v, dw = operators.ppe_rows(x, ptr, idx, 2, unknown, np.ones(2, np.bool_), RE_LAP,
+                                     0, 5.0, np.array([3.0, 4.0]))
+    assert p.tolist() == [0, 1, 2] and c.tolist() == [0, 1]
+    assert v.tolist() == [3.0, 4.0] and dw.tolist() == [0.0, 0.0]
+
+
+# ---------------------------------------------------------------------------
+# operators.gradient_original
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_gradient_matches_twin(x2, kernel):
+    rng = np.random.default_rng(6)
+    n, nrows = len(x2), 50
+    p = rng.uniform(0.0, 1000.0, n)
+    use = rng.random(n) > 0.15
+    rows = rng.random(nrows) > 0.2
+    n0, _, _ = kernels.lattice_constants(2, L0, RE_N, RE_LAP, kernel)
+    ptr, idx = nlist(x2, nrows, RE_LAP)      # a longer list: the kernel must cut at re
+    g = operators.gradient_original(x2, p, ptr, idx, nrows, use, RE_N, kernel, n0, rows)
+    want = gradient_np(x2, p, nrows, use, RE_N, kernel, n0, rows)
+    np.testing.assert_allclose(g, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
+    assert (g[~rows] == 0).all() and np.abs(g[rows]).min() > 0
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_gradient_of_linear_field_on_lattice(kernel):
+    # P = a + b.x: P_hat_i only shifts P by a constant, which sums to zero on a symmetric
+    # lattice, and sum_j (b.r) r / r^2 w = b n0/d by the lattice's 90-degree symmetry.
+    # So the d/n0 normalisation makes the original gradient EXACT on a perfect lattice:
+    # measured factor 1 to ~3e-15, for both kernels.
+    x, c = perfect_lattice(2, 4, (0.3, 0.2))
+    b = np.array([3.0e3, -9.81e3])
+    p = 2.0e3 + x @ b
+    n0, _, _ = kernels.lattice_constants(2, L0, RE_N, RE_LAP, kernel)
+    ptr, idx = nlist(x, len(x), RE_N)
+    ones = np.ones(len(x), dtype=np.bool_)
+    g = operators.gradient_original(x, p, ptr, idx, len(x), ones, RE_N, kernel, n0, ones)
+    want = gradient_np(x, p, len(x), ones, RE_N, kernel, n0, ones)
+    np.testing.assert_allclose(g[c], want[c], rtol=1e-12)
+    np.testing.assert_allclose(g[c] / b, [1.0, 1.0], rtol=1e-9)
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_gradient_3d(x3, kernel):
+    # the factor d/n0 with d = 3: twin on the jittered cloud, exact on a perfect lattice
+    rng = np.random.default_rng(9)
+    p = rng.uniform(0.0, 1000.0, len(x3))
+    ones = np.ones(len(x3), dtype=np.bool_)
+    n0, _, _ = kernels.lattice_constants(3, L0, RE_N, RE_LAP, kernel)
+    ptr, idx = nlist(x3, len(x3), RE_N)
+    g = operators.gradient_original(x3, p, ptr, idx, len(x3), ones, RE_N, kernel, n0, ones)
+    want = gradient_np(x3, p, len(x3), ones, RE_N, kernel, n0, ones)
+    np.testing.assert_allclose(g, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
+    x, c = perfect_lattice(3, 3, (0.1, 0.2, 0.3))
+    b = np.array([1.0e3, -2.0e3, -9.81e3])
+    ones = np.ones(len(x), dtype=np.bool_)
+    ptr, idx = nlist(x, len(x), RE_N)
+    g = operators.gradient_original(x, 5.0 + x @ b, ptr, idx, len(x), ones, RE_N, kernel, n0, ones)
+    np.testing.assert_allclose(g[c] / b, [1.0, 1.0, 1.0], rtol=1e-9)
+
+
+# ---------------------------------------------------------------------------
+# operators.collision_impulse
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("kernel", KERNELS)   # the collision model has no kernel: both runs are
+def test_collision_matches_twin(x2, kernel):  # a second random draw (seed from the kernel id)
+    rng = np.random.default_rng(7 + kernel)
+    x = np.vstack([x2, x2[5:6]])                # one coincident pair (r = 0 is skipped)
+    n, nrows = len(x), 50
+    u = rng.normal(size=(n, 2))
+    movable = rng.random(n) > 0.25
+    dist = 1.0 * L0
+    ptr, idx = nlist(x, nrows, RE_N)
+    du = operators.collision_impulse(x, u, movable, ptr, idx, nrows, dist, 0.2)
+    want = collision_np(x, u, movable, nrows, dist, 0.2)
+    np.testing.assert_allclose(du, want, rtol=1e-12, atol=1e-14)
+    assert (np.abs(want).sum(axis=1) > 0).sum() >= 5    # enough colliding rows to mean something
+    assert (du[~movable[:nrows]] == 0).all()
+
+
+@pytest.mark.parametrize("e", [0.0, 0.2, 1.0])
+def test_collision_two_particles_and_wall(e):
+    # two equal particles closing head-on at 2 m/s: relative velocity reversed times e,
+    # momentum kept.  A particle hitting an immovable wall particle: normal velocity -> -e v.
+    x = np.array([[0.0, 0.0], [0.004, 0.0], [0.1, 0.0], [0.1, -0.004]])
+    u = np.array([[1.0, 0.5], [-1.0, 0.5], [0.3, -1.0], [0.0, 0.0]])
+    movable = np.array([True, True, True, False])
+    ptr, idx = nlist(x, 4, RE_N)
+    du = operators.collision_impulse(x, u, movable, ptr, idx, 4, 0.5 * L0, e)
+    un = u + du
+    assert un[1, 0] - un[0, 0] == pytest.approx(e * 2.0)
+    assert un[0, 0] + un[1, 0] == pytest.approx(0.0, abs=1e-15)
+    assert un[0, 1] == un[1, 1] == 0.5                  # tangential part untouched
+    assert un[2, 1] == pytest.approx(e * 1.0) and un[2, 0] == 0.3
+    assert (du[3] == 0).all()
+    # separating particles do not collide
+    du = operators.collision_impulse(x, -u, movable, ptr, idx, 4, 0.5 * L0, e)
+    assert (du == 0).all()
+
+
+# ---------------------------------------------------------------------------
+# operators.probe_sums
+# ---------------------------------------------------------------------------
+def test_probe_sums_matches_twin(x2):
+    rng = np.random.default_rng(8)
+    p = rng.uniform(0, 3000, len(x2))
+    use = rng.random(len(x2)) > 0.3
+    for point, radius in ((x2[22] + 0.003, RE_N), (np.array([0.05, 0.01]), RE_LAP)):
+        swp, sw = operators.probe_sums(x2, p, use, point, radius)
+        want = probe_np(x2, p, use, point, radius)
+        assert sw > 0
+        assert swp == pytest.approx(want[0], rel=1e-12)
+        assert sw == pytest.approx(want[1], rel=1e-12)
+
+
+def test_probe_sums_by_hand():
+    # one particle on the point (W = 1), one at half the radius (W = 3/16), one outside
+    x = np.array([[0.0, 0.0], [0.01, 0.0], [0.0, 0.03]])
+    p = np.array([100.0, 200.0, 1e6])
+    swp, sw = operators.probe_sums(x, p, np.ones(3, np.bool_), np.zeros(2), 0.02)
+    assert sw == pytest.approx(1.0 + 3.0 / 16.0, rel=1e-14)
+    assert swp == pytest.approx(100.0 + 200.0 * 3.0 / 16.0, rel=1e-14)
