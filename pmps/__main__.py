@@ -3,6 +3,7 @@
     mpirun -n 2 python -m pmps cases/hydrostatic.yaml --set time.end=0.5 -ppe_ksp_monitor
     python -m pmps keys            # the case-file reference
     python -m pmps check CASE.yaml # validate a case and print its particle counts
+    python -m pmps plot RUN [RUN ...] [--times 0.5,1.0]   # PNG plots of run directories
 
 Options that start with a single dash and are not pmps's own go to PETSc.  A bad case
 prints one line naming the key and exits with status 2; nothing is written.
@@ -30,6 +31,9 @@ def _parser():
 
 def main(argv=None):
     argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["plot"]:
+        from .plot import main as plot_main
+        return plot_main(argv[1:])
     if argv[:1] == ["keys"]:
         from .case import reference
         sys.stdout.write(reference())

@@ -46,3 +46,49 @@ def hydrostatic_figures(run_dir, depth, probe="A", window=(0.5, 2.0), rho=1000.0
         "samples": int(m.sum()),
         "max_fluid_speed": float(np.sqrt((fr["velocity"][fl] ** 2).sum(axis=1)).max()),
     }
+
+
+def monitor_reference_error(run_dir, case_dict, name, z_max=None, g=9.81):
+    """RMS error of a monitor against the reference data its case names (dimensionless).
+
+    The simulated history is interpolated to the reference times.  Reference points
+    with a dimensionless value above ``z_max`` are left out (for the front: the tank end,
+    4a, stops the simulated surge; the experiment's tank was longer).  Returns a dict with
+    the unshifted RMS error, the reference points used, and the best time shift with
+    its RMS (reported, never applied silently).
+    """
+    from .references import REFERENCES
+    mon = next(m for m in case_dict["monitors"] if m["name"] == name)
+    ref = REFERENCES[mon["reference"]]
+    a = mon["scale"]
+    pr = read_probes(run_dir)
+    ts, zs = ref.scale(pr["time"], pr[name], a, g)
+    tr, zr = ref.load()
+    use = (tr > 0) & (tr <= ts.max())
+    if z_max is not None:
+        use &= zr <= z_max
+    tr, zr = tr[use], zr[use]
+    good = np.isfinite(zs)
+
+    def rms(shift):
+        return float(np.sqrt(np.mean((np.interp(tr + shift, ts[good], zs[good]) - zr) ** 2)))
+
+    shifts = np.linspace(-0.5, 0.5, 201)
+    errs = [rms(s) for s in shifts]
+    k = int(np.argmin(errs))
+    sim = np.interp(tr, ts[good], zs[good])
+    return {"rms": rms(0.0), "points": int(len(tr)), "best_shift": float(shifts[k]),
+            "rms_best_shift": float(errs[k]), "mean_signed": float(np.mean(sim - zr)),
+            "reference": ref.file}
+
+
+def high_pass_rms(t, v, window):
+    """RMS of v minus its running mean over ``window`` seconds (pressure noise of a probe)."""
+    t, v = np.asarray(t), np.asarray(v)
+    if len(t) < 3:
+        return float("nan")
+    c = np.concatenate([[0.0], np.cumsum(v)])
+    lo = np.searchsorted(t, t - window / 2)
+    hi = np.searchsorted(t, t + window / 2, side="right")
+    mean = (c[hi] - c[lo]) / np.maximum(hi - lo, 1)
+    return float(np.sqrt(np.mean((v - mean) ** 2)))

@@ -175,7 +175,7 @@ def generate(case: Case):
         side = np.einsum("ij,ij->i", xf - a[seg], line.outward_normals()[seg])
         wrong = side > 0
         if line.closed:
-            wrong = _outside_closed(xf, line)
+            wrong = outside_closed(xf, line)
         if wrong.any():
             j = int(np.argmax(wrong))
             raise CaseError(f"fluid[{owner[j]}]: lies behind walls[{i}] (fluid particle at "
@@ -209,7 +209,7 @@ def generate(case: Case):
     return np.ascontiguousarray(xs), kind, wall
 
 
-def _outside_closed(x, line):
+def outside_closed(x, line):
     """Even-odd rule: True for points outside the closed polyline."""
     p = line.points
     inside = np.zeros(len(x), bool)

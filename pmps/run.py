@@ -17,6 +17,7 @@ import yaml
 from . import geometry, operators
 from .case import Case
 from .integrator import Stepper, Unstable
+from .monitors import WallLines, monitor_values
 from .io import ProbeTable, StateFile, write_xdmf
 from .particles import DUMMY, FLUID, KIND_NAMES, Particles
 from .parallel import Distributor
@@ -62,6 +63,8 @@ class Run:
         self.n_initial = {KIND_NAMES[k]: self.dist.sum(int((parts.kind == k).sum()))
                           for k in KIND_NAMES}
         self.status = "not started"
+        self.walls = WallLines(case) if case.dim == 2 else None
+        self.penetration = {"max_count": 0, "steps_with_penetration": 0, "first_time": None}
 
     # -- observables ---------------------------------------------------------
     def probe_values(self):
@@ -71,8 +74,22 @@ class Run:
         for k, pr in enumerate(self.case.probes):
             sums[2 * k:2 * k + 2] = operators.probe_sums(
                 p.x, p.p, use, np.array(pr.position), pr.radius * self.case.l0)
-        sums = self.dist.sum(sums)
-        return [swp / sw if sw > 0 else 0.0 for swp, sw in sums.reshape(-1, 2)]
+        sums = self.dist.sum(sums) if len(sums) else sums
+        values = [swp / sw if sw > 0 else 0.0 for swp, sw in sums.reshape(-1, 2)]
+        n_star = self.stepper.n_star if self.stepper.step_count else None
+        return values + monitor_values(self.case, p, n_star, self.stepper.c.n0, self.dist)
+
+    def check_walls(self):
+        """Count fluid particles on or behind a wall's particle line (every step)."""
+        if self.walls is None:
+            return
+        n = self.walls.count(self.stepper.parts, self.dist)
+        pen = self.penetration
+        if n:
+            pen["steps_with_penetration"] += 1
+            pen["max_count"] = max(pen["max_count"], n)
+            if pen["first_time"] is None:
+                pen["first_time"] = self.stepper.t
 
     # -- the loop --------------------------------------------------------------
     def run(self):
@@ -85,8 +102,8 @@ class Run:
         dist.barrier()
         h5 = StateFile(os.path.join(self.out_dir, "state.h5"), dist, _plain(case.to_dict()),
                        case.dim, case.l0)
-        probes = ProbeTable(os.path.join(self.out_dir, "probes.csv"),
-                            [p.name for p in case.probes], active=root)
+        columns = [p.name for p in case.probes] + [m.name for m in case.monitors]
+        probes = ProbeTable(os.path.join(self.out_dir, "probes.csv"), columns, active=root)
         t_wall0 = time.perf_counter()
         next_frame, next_probe = 0.0, 0.0
         last_progress = t_wall0
@@ -101,13 +118,15 @@ class Run:
                             write_xdmf(os.path.join(self.out_dir, "state.xdmf"), "state.h5",
                                        h5.frames, case.dim)
                     next_frame += case.output.interval
-                if case.probes and st.t >= next_probe - eps:
+                if columns and st.t >= next_probe - eps:
                     with st.timers.phase("output"):
                         probes.write(st.t, self.probe_values())
                     next_probe += case.output.probe_interval
                 if st.t >= case.time.end - eps:
                     break
                 st.step()
+                with st.timers.phase("monitors"):
+                    self.check_walls()
                 now = time.perf_counter()
                 if not self.quiet and case.output.progress and now - last_progress > case.output.progress:
                     self._progress(now - t_wall0)
@@ -158,6 +177,7 @@ class Run:
             "particles_initial": self.n_initial,
             "particles_final": counts,
             "particles_left_domain": st.left_domain,
+            "wall_penetration": self.penetration,
             "ppe_iterations": {"mean": float(np.mean(its)) if its else 0.0,
                                "max": int(max(its)) if its else 0, "per_step": its},
             "phase_time_s": phases,

@@ -1,0 +1,63 @@
+# Dam break of Koshizuka & Oka (1996), method.md section 7 case 2: a water column
+# a = 0.146 m wide and 2a high collapses at t = 0 in a tank 4a long.
+# l0 = 0.008 m: 18 x 36 = 648 fluid particles (the column is filled from its lower left
+# corner with floor(L/l0) particles a side, so it holds 0.144 x 0.288 m of water).
+#
+#   launch/run cases/dam_break.yaml                                  # 2 ranks, to 2.5 s
+#   launch/run cases/dam_break.yaml --set scheme.preset=original     # Koshizuka & Oka's scheme
+#   launch/run cases/dam_break.yaml --set particles.l0=0.004         # finer (cases/dam_break_fine.yaml)
+#   .venv/bin/python -m pmps plot runs/dam_break                     # PNG plots
+name: dam_break
+domain:
+  lower: [-0.05, -0.05]
+  upper: [0.634, 0.9]
+particles:
+  l0: 0.008
+fluid:
+  - lower: [0.0, 0.0]
+    upper: [0.146, 0.292]
+walls:
+  - type: rectangle          # wall surfaces x = 0, x = 4a = 0.584, y = 0; 0.6 m high, open top
+    lower: [0.0, 0.0]
+    upper: [0.584, 0.6]
+    open_top: true
+physics:
+  density: 1000.0
+  viscosity: 1.0e-6
+  gravity: [0.0, -9.81]
+scheme:
+  preset: improved           # or original; any scheme key here overrides the preset
+time:
+  end: 2.5
+  courant: 0.2
+  dt_max: 1.0e-3
+output:
+  interval: 0.05
+probes:
+  - name: B                  # floor under the column, x = a/2
+    position: [0.073, 0.0]
+  - name: C                  # right wall, 0.02 m above the floor
+    position: [0.584, 0.02]
+monitors:
+  - name: front              # surge front: distance from the left wall surface to the
+    type: extent             # furthest fluid particle centre within 2 l0 of the floor,
+    axis: 0                  # plus l0/2 (the particle's own half-width) [m]
+    band_axis: 1
+    band_from: 0.0
+    band: 2.0
+    origin: 0.0
+    particle_radius: true
+    reference: martin_moyce_1952_front_n2_2_table2.csv
+    scale: 0.146
+  - name: height             # residual column height at the left wall: highest fluid
+    type: extent             # particle centre within 2 l0 of it, plus l0/2 [m]
+    axis: 1
+    band_axis: 0
+    band_from: 0.0
+    band: 2.0
+    origin: 0.0
+    particle_radius: true
+    reference: martin_moyce_1952_height_n2_2_table6.csv
+    scale: 0.146
+  - name: density            # mean n*/n0 of interior fluid: volume conservation
+    type: density
