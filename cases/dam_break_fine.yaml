@@ -11,16 +11,17 @@
 name: dam_break_fine
 domain:
   lower: [-0.05, -0.05]
-  upper: [0.634, 0.9]
+  upper: [0.634, 1.6]
 particles:
   l0: 0.004
 fluid:
   - lower: [0.0, 0.0]
     upper: [0.146, 0.292]
 walls:
-  - type: rectangle          # wall surfaces x = 0, x = 4a = 0.584, y = 0; 0.6 m high, open top
+  - type: rectangle          # wall surfaces x = 0, x = 4a = 0.584, y = 0; open top, 1.4 m high:
+                             # run-up jets on the right wall reach above 1 m
     lower: [0.0, 0.0]
-    upper: [0.584, 0.6]
+    upper: [0.584, 1.4]
     open_top: true
 physics:
   density: 1000.0
@@ -28,6 +29,11 @@ physics:
   gravity: [0.0, -9.81]
 scheme:
   preset: improved           # or original; any scheme key here overrides the preset
+  # Violent flow: without the clamp, wave breaking (t ~ 0.85 s) gives bursts of tension
+  # (down to -8 kPa) that dominate the probe noise.  Measured at l0 = 8 mm to 1 s, one
+  # rank: clamp off / on: front RMS error 0.115 / 0.089 a, probe B high-pass RMS 0.088 /
+  # 0.066 rho g 2a (the original scheme: 0.245 a, 0.148).
+  clamp_negative: true
 time:
   end: 2.5
   courant: 0.2

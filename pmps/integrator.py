@@ -93,6 +93,7 @@ class Stepper:
         self.dt = case.time.dt_max
         self.ppe_iterations = []
         self.left_domain = 0
+        self.escaped = []          # (time, id, position, velocity) of the first that left (rank 0)
         self.halo_margin = 1.0 * case.l0
         self.keep_system = False   # tests: keep the last assembled PPE (by global ids)
         self.last_system = None
@@ -281,6 +282,10 @@ class Stepper:
         nbad = self.dist.sum(int(bad.sum()))
         if nbad:
             self.left_domain += nbad
+            seen = self.dist.gather([(self.t, int(g), x.tolist(), v.tolist()) for g, x, v in
+                                     zip(p.gid[bad], p.x[bad], p.u[bad])])
+            if seen is not None and len(self.escaped) < 20:
+                self.escaped += [e for part in seen for e in part][:20 - len(self.escaped)]
             self.parts = p.select(~bad)
             self.n_star = self.n_star[~bad]
 

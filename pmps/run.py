@@ -177,6 +177,7 @@ class Run:
             "particles_initial": self.n_initial,
             "particles_final": counts,
             "particles_left_domain": st.left_domain,
+            "particles_left_domain_first": st.escaped,
             "wall_penetration": self.penetration,
             "ppe_iterations": {"mean": float(np.mean(its)) if its else 0.0,
                                "max": int(max(its)) if its else 0, "per_step": its},

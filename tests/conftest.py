@@ -23,7 +23,7 @@ def venv_python():
     return str(p) if p.exists() else sys.executable
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")
 def comm():
     from mpi4py import MPI
     return MPI.COMM_WORLD

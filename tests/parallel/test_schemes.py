@@ -1,0 +1,193 @@
+"""Original against improved scheme, measured in the same test run (issues 2 and 3).
+
+Each test runs both schemes on the ranks it has (1 in the serial pass, 2 under
+``mpirun -n 2``; skipped at 3 ranks to keep CI short) and prints the figures.
+
+Hydrostatic tank (cases/hydrostatic.yaml, l0 = 10 mm, 2 s), relative to rho g H:
+probe A's mean and standard deviation over t in [0.5, 2] s, and the RMS deviation of
+all fluid pressures from rho g (H - y) at t = 2 s.  Dam break (cases/dam_break.yaml,
+l0 = 8 mm, 1 s): RMS front error against Martin & Moyce Table 2 (unshifted, points
+up to Z = 3.9, before the front meets the far wall at Z = 4), the high-pass RMS of
+probe B (fluctuation about its 0.02 s running mean) over t <= 0.8 s, the interior mean
+number density, wall penetrations and the particle count.
+"""
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from pmps.analysis import high_pass_rms, hydrostatic_figures, monitor_reference_error, read_probes
+from pmps.case import load
+from pmps.parallel import Distributor
+from pmps.run import Run
+
+from helpers import ROOT
+
+pytestmark = [pytest.mark.mpi, pytest.mark.slow]
+RHO_G = 1000 * 9.81
+
+
+def _run(comm, tmp, case_file, preset, overrides=()):
+    case = load(ROOT / "cases" / case_file,
+                ["output.progress=0", f"scheme.preset={preset}", *overrides])
+    out = tmp / f"{case.name}_{preset}"
+    Run(case, str(out), Distributor(comm, axis=case.parallel.axis), quiet=True).run()
+    return out
+
+
+def _summary(out):
+    return json.loads((out / "summary.json").read_text())
+
+
+def _shared(comm, fn):
+    """fn() on rank 0, its result on every rank (a failure on rank 0 fails every rank)."""
+    res = None
+    if comm.rank == 0:
+        try:
+            res = ("ok", fn())
+        except Exception as e:  # noqa: BLE001 - reported on every rank below
+            res = ("error", repr(e))
+    res = comm.bcast(res, root=0)
+    assert res[0] == "ok", res[1]
+    return res[1]
+
+
+@pytest.fixture(scope="module")
+def hydrostatic(comm, tmp_path_factory):
+    if comm.size > 2:
+        pytest.skip("the 2 s still tank is checked on 1 and 2 ranks")
+    tmp = tmp_path_factory.mktemp("hydro") if comm.rank == 0 else None
+    from pathlib import Path
+    tmp = Path(comm.bcast(str(tmp), root=0))
+    outs = {p: _run(comm, tmp, "hydrostatic.yaml", p) for p in ("original", "improved")}
+
+    def figures():
+        f = {p: dict(hydrostatic_figures(o, depth=0.3),
+                     penetration=_summary(o)["wall_penetration"]["max_count"])
+             for p, o in outs.items()}
+        print(f"\nhydrostatic tank, l0 = 10 mm, {comm.size} rank(s), figures / rho g H:")
+        for p, v in f.items():
+            print(f"  {p:9s} probe A mean {v['probe_mean']:.4f}  std {v['probe_std']:.4f}  "
+                  f"field RMS at t = 2 s {v['field_rms']:.4f}  max fluid speed "
+                  f"{v['max_fluid_speed']:.3f} m/s  wall penetrations {v['penetration']}")
+        return f
+    return _shared(comm, figures)
+
+
+def test_hydrostatic_original_within_5_percent(hydrostatic):
+    assert abs(hydrostatic["original"]["probe_mean"] - 1) < 0.05
+
+
+def test_hydrostatic_improved_mean_and_field(hydrostatic):
+    imp = hydrostatic["improved"]
+    assert abs(imp["probe_mean"] - 1) < 0.01, imp
+    assert imp["field_rms"] < 0.03, imp
+
+
+def test_hydrostatic_improved_beats_original(hydrostatic):
+    imp, org = hydrostatic["improved"], hydrostatic["original"]
+    assert imp["probe_std"] < org["probe_std"]
+    assert imp["field_rms"] < org["field_rms"]
+    assert imp["max_fluid_speed"] < org["max_fluid_speed"]
+
+
+def test_hydrostatic_no_fluid_enters_a_wall(hydrostatic):
+    assert hydrostatic["improved"]["penetration"] == 0
+    assert hydrostatic["original"]["penetration"] == 0
+
+
+@pytest.mark.xfail(strict=True, reason="issue 3 target not reached yet: probe A std under "
+                   "2 % of rho g H (measured about 3.7 % at l0 = 10 mm, see the printed figures)")
+def test_hydrostatic_improved_fluctuation_under_2_percent(hydrostatic):
+    assert hydrostatic["improved"]["probe_std"] < 0.02
+
+
+@pytest.fixture(scope="module")
+def dam_break(comm, tmp_path_factory):
+    if comm.size > 2:
+        pytest.skip("the dam break is checked on 1 and 2 ranks")
+    tmp = tmp_path_factory.mktemp("dam") if comm.rank == 0 else None
+    from pathlib import Path
+    tmp = Path(comm.bcast(str(tmp), root=0))
+    outs = {p: _run(comm, tmp, "dam_break.yaml", p, ["time.end=1.0"])
+            for p in ("original", "improved")}
+
+    def figures():
+        f = {}
+        for p, o in outs.items():
+            case = yaml.safe_load((o / "case.yaml").read_text())
+            pr = read_probes(o)
+            s = _summary(o)
+            dens = pr["density"][1:]
+            surge = pr["time"] <= 0.8
+            f[p] = dict(front=monitor_reference_error(o, case, "front", z_max=3.9),
+                        b_noise=high_pass_rms(pr["time"][surge], pr["B"][surge], 0.02) / (RHO_G * 0.292),
+                        b_noise_all=high_pass_rms(pr["time"], pr["B"], 0.02) / (RHO_G * 0.292),
+                        density_min=float(np.nanmin(dens)), density_max=float(np.nanmax(dens)),
+                        penetration=s["wall_penetration"]["max_count"],
+                        fluid=(s["particles_initial"]["fluid"], s["particles_final"]["fluid"]),
+                        left=s["particles_left_domain"], front_hist=pr["front"].tolist())
+        print(f"\ndam break, l0 = 8 mm, to t = 1 s, {comm.size} rank(s):")
+        for p, v in f.items():
+            fr = v["front"]
+            print(f"  {p:9s} front RMS error {fr['rms']:.3f} a unshifted ({fr['points']} points of "
+                  f"{fr['reference']}; mean {fr['mean_signed']:+.3f} a; best shift dT = "
+                  f"{fr['best_shift']:+.3f} gives {fr['rms_best_shift']:.3f} a)  probe B high-pass "
+                  f"RMS {v['b_noise']:.4f} rho g 2a for t <= 0.8 s ({v['b_noise_all']:.4f} to 1 s)  interior n/n0 in [{v['density_min']:.4f}, "
+                  f"{v['density_max']:.4f}]  wall penetrations {v['penetration']}  fluid "
+                  f"{v['fluid'][0]} -> {v['fluid'][1]}")
+        return f
+    return _shared(comm, figures)
+
+
+def test_dam_break_front_improved_no_worse_than_original(dam_break):
+    assert dam_break["improved"]["front"]["rms"] <= dam_break["original"]["front"]["rms"] + 1e-9
+
+
+def test_dam_break_probe_b_clearly_quieter(dam_break):
+    """Over the surge, the impact on the far wall and the run-up (t <= 0.8 s).  The
+    plunging wave that lands near the left wall at t ~ 0.95 s gives pressure spikes of
+    up to 20 kPa in either scheme, whose size changes with the decomposition (chaotic):
+    that window is printed, not asserted."""
+    assert dam_break["improved"]["b_noise"] < 0.8 * dam_break["original"]["b_noise"]
+
+
+def test_dam_break_volume_and_particles_conserved(dam_break):
+    # the original scheme may throw a splash particle out of the domain (it is counted
+    # and printed); the improved scheme must keep every particle
+    imp = dam_break["improved"]
+    assert imp["fluid"][0] == imp["fluid"][1] and imp["left"] == 0, (imp["fluid"], imp["left"])
+    assert 0.99 <= imp["density_min"] and imp["density_max"] <= 1.01, imp
+
+
+def test_dam_break_no_fluid_enters_a_wall(dam_break):
+    assert dam_break["improved"]["penetration"] == 0
+
+
+def test_dam_break_two_ranks_agree_with_one(dam_break, comm, tmp_path_factory):
+    """Under mpirun -n 2: rank 0 reruns the improved dam break alone and compares fronts.
+
+    Violent flow amplifies round-off differences between decompositions, so the front
+    histories drift apart slowly; the figure is printed, the tolerance is 0.1 a.
+    """
+    if comm.size == 1:
+        pytest.skip("compares a multi-rank run with one rank")
+    from mpi4py import MPI
+
+    def compare():
+        tmp = tmp_path_factory.mktemp("dam_serial")
+        out = _run(MPI.COMM_SELF, tmp, "dam_break.yaml", "improved", ["time.end=1.0"])
+        s = _summary(out)
+        f1 = read_probes(out)["front"]
+        f2 = np.array(dam_break["improved"]["front_hist"])
+        n = min(len(f1), len(f2))
+        d = np.abs(f1[:n] - f2[:n]) / 0.146
+        t_dev = read_probes(out)["time"][np.argmax(d > 1e-6)] if (d > 1e-6).any() else None
+        print(f"\ndam break front, {comm.size} ranks vs 1: max |dZ| = {d.max():.4f}, first "
+              f"difference above 1e-6 a at t = {t_dev}; fluid {s['particles_final']['fluid']} on "
+              f"1 rank vs {dam_break['improved']['fluid'][1]} on {comm.size}")
+        return dict(max_dz=float(d.max()), fluid1=s["particles_final"]["fluid"])
+    r = _shared(comm, compare)
+    assert r["fluid1"] == dam_break["improved"]["fluid"][1] == dam_break["improved"]["fluid"][0]
+    assert r["max_dz"] < 0.1, r
