@@ -107,8 +107,10 @@ class Stepper:
         return [np.concatenate([o, g]) for o, g in zip(owned, ghosts)]
 
     def _neighbours(self, x, nrows):
+        """Neighbour lists of the owned rows among all local particles: within re_max
+        (for the re_lap operators) and its re_n part (for everything else)."""
         with self.timers.phase("neighbours"):
-            return neighbour_lists(x, nrows, self.c.re_max, self.c.origin)
+            return neighbour_lists(x, nrows, self.c.re_max, self.c.origin, inner=self.c.re_n)
 
     # -- the step ----------------------------------------------------------
     def step(self):
@@ -131,10 +133,10 @@ class Stepper:
         # 1. start-of-step number density n^t (only the sources that use it)
         need_nt = s.source in ("step", "step+relax", "mixed")
         if need_nt or c.nu > 0.0:
-            ptr, idx = self._neighbours(X, no)
+            (ptr, idx), (sptr, sidx) = self._neighbours(X, no)
         if need_nt:
             with self.timers.phase("operators"):
-                n_t = ops.number_density(X, ptr, idx, no, c.re_n, c.kernel)
+                n_t = ops.number_density(X, sptr, sidx, no, c.re_n, c.kernel)
         # 2. explicit prediction: u* = u + dt (nu lap u + g) on fluid particles
         with self.timers.phase("operators"):
             acc = np.broadcast_to(c.gravity, (no, c.dim)).copy()
@@ -143,15 +145,15 @@ class Stepper:
             u_star = np.where(fluid[:, None], p.u + dt * acc, 0.0)
             x_star = p.x + dt * u_star
         Xs, Us = self._exchange(halo, x_star, u_star)
-        ptr, idx = self._neighbours(Xs, no)
+        (ptr, idx), (sptr, sidx) = self._neighbours(Xs, no)
         if s.collision:
             with self.timers.phase("operators"):
-                du = ops.collision_impulse(Xs, Us, K == FLUID, ptr, idx, no,
+                du = ops.collision_impulse(Xs, Us, K == FLUID, sptr, sidx, no,
                                            s.collision_distance * c.l0, s.restitution)
                 u_star = u_star + du
                 x_star = x_star + dt * du
             Xs, Us = self._exchange(halo, x_star, u_star)
-            ptr, idx = self._neighbours(Xs, no)
+            (ptr, idx), (sptr, sidx) = self._neighbours(Xs, no)
         moved = dist.max(np.abs(x_star - p.x).max() if no else 0.0)
         if 2.0 * moved > self.halo_margin:
             raise Unstable(f"particles moved {moved:.3g} m in one step, more than the halo "
@@ -159,12 +161,12 @@ class Stepper:
 
         # 3-4. number density at r*, boundary conditions, PPE unknowns
         with self.timers.phase("operators"):
-            n_star = ops.number_density(Xs, ptr, idx, no, c.re_n, c.kernel)
-            surface = self._surface(Xs, ptr, idx, no, n_star, K, fluid)
+            n_star = ops.number_density(Xs, sptr, sidx, no, c.re_n, c.kernel)
+            surface = self._surface(Xs, ptr, idx, sptr, sidx, no, n_star, K)
         in_lap = p.kind != DUMMY
         with self.timers.phase("operators"):
-            src = self._source(n_star, n_t if need_nt else None, fluid, dt, Xs, Us, ptr, idx, no,
-                               in_lap_all)
+            src = self._source(n_star, n_t if need_nt else None, fluid, dt, Xs, Us, sptr, sidx,
+                               no, in_lap_all)
         sol, rows, surface = self._solve_ppe(Xs, ptr, idx, no, in_lap, surface, src, dt, halo,
                                              in_lap_all)
         pres = np.zeros(no)
@@ -176,14 +178,14 @@ class Stepper:
         (P,) = self._exchange(halo, pres)
         with self.timers.phase("operators"):
             if s.gradient == "cmps":
-                pmin = ops.local_minimum(Xs, P, ptr, idx, no, in_lap_all, c.re_n)
+                pmin = ops.local_minimum(Xs, P, sptr, sidx, no, in_lap_all, c.re_n)
             else:
-                grad = ops.gradient_original(Xs, P, ptr, idx, no, in_lap_all, c.re_n, c.kernel,
-                                             c.n0, fluid)
+                grad = ops.gradient_original(Xs, P, sptr, sidx, no, in_lap_all, c.re_n,
+                                             c.kernel, c.n0, fluid)
         if s.gradient == "cmps":
             (Pmin,) = self._exchange(halo, pmin)
             with self.timers.phase("operators"):
-                grad = ops.gradient_cmps(Xs, P, ptr, idx, no, in_lap_all, c.re_n, c.kernel,
+                grad = ops.gradient_cmps(Xs, P, sptr, sidx, no, in_lap_all, c.re_n, c.kernel,
                                          c.n0, fluid, Pmin)
         with self.timers.phase("operators"):
             du = -dt / c.rho * grad
@@ -194,7 +196,7 @@ class Stepper:
             (Un,) = self._exchange(halo, u_new)
             with self.timers.phase("operators"):
                 x_new += dt * s.xsph_epsilon * ops.smoothing(
-                    Xs, Un, ptr, idx, no, K == FLUID, c.re_n, c.kernel, c.n0, fluid)
+                    Xs, Un, sptr, sidx, no, K == FLUID, c.re_n, c.kernel, c.n0, fluid)
         p.u, p.x, p.p, p.surface = u_new, x_new, pres, surface
         self.n_star = n_star
         self.t += dt
@@ -202,7 +204,7 @@ class Stepper:
         self._remove_escaped()
         self.dt = self._next_dt()
 
-    def _surface(self, Xs, ptr, idx, no, n_star, K, fluid):
+    def _surface(self, Xs, ptr, idx, sptr, sidx, no, n_star, K):
         """Dirichlet (P = 0) flags of the owned rows (method.md section 4)."""
         c, s, p = self.c, self.case.scheme, self.parts
         rule = s.surface_rule
@@ -218,7 +220,7 @@ class Stepper:
         if s.wall_model == "single_layer":
             # eq. 28: a wall particle with no fluid within re_n is inactive (out of the PPE,
             # P = 0); eq. 29: an active one is a surface particle below beta_wall n0
-            active = ops.any_neighbour(Xs, ptr, idx, no, K == FLUID, c.re_n)
+            active = ops.any_neighbour(Xs, sptr, sidx, no, K == FLUID, c.re_n)
             beta = self.wall_beta[np.maximum(p.wall, 0)]
             surf = np.where(wall, ~active | (n_star < beta * c.n0), surf)
         return surf & (p.kind != DUMMY)

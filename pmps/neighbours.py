@@ -27,8 +27,9 @@ def _bin(x, origin, cell):
 
 
 @numba.njit(cache=True)
-def _search(x, nrows, c, cmin, shape, stencil, radius):
-    """CSR neighbours of rows 0..nrows-1 among all points of x (j != i, |x_j - x_i| < radius)."""
+def _search(x, nrows, c, cmin, shape, stencil, radius, inner):
+    """CSR neighbours of rows 0..nrows-1 among all points of x (j != i, |x_j - x_i| < radius),
+    and in the same sweep the sub-list of those closer than ``inner``."""
     n, dim = x.shape
     ncell = 1
     for a in range(dim):
@@ -72,10 +73,14 @@ def _search(x, nrows, c, cmin, shape, stencil, radius):
     for i in range(nrows):
         cap[i + 1] += cap[i]
     # one distance sweep into room for every candidate, then compact
+    r2in = inner * inner
     tmp = np.empty(cap[nrows], dtype=np.int64)
+    tmp2 = np.empty(cap[nrows], dtype=np.int64)
     counts = np.zeros(nrows + 1, dtype=np.int64)
+    counts2 = np.zeros(nrows + 1, dtype=np.int64)
     for i in range(nrows):
         m = cap[i]
+        m2 = cap[i]
         for s in range(nst):
             k = cells[i, s]
             if k < 0:
@@ -89,25 +94,35 @@ def _search(x, nrows, c, cmin, shape, stencil, radius):
                 if r2 < r2max and j != i:
                     tmp[m] = j
                     m += 1
+                    if r2 < r2in:
+                        tmp2[m2] = j
+                        m2 += 1
         counts[i + 1] = counts[i] + (m - cap[i])
+        counts2[i + 1] = counts2[i] + (m2 - cap[i])
     indices = np.empty(counts[nrows], dtype=np.int64)
+    indices2 = np.empty(counts2[nrows], dtype=np.int64)
     for i in range(nrows):
-        n_i = counts[i + 1] - counts[i]
-        indices[counts[i]:counts[i + 1]] = tmp[cap[i]:cap[i] + n_i]
-    return counts, indices
+        indices[counts[i]:counts[i + 1]] = tmp[cap[i]:cap[i] + counts[i + 1] - counts[i]]
+        indices2[counts2[i]:counts2[i + 1]] = tmp2[cap[i]:cap[i] + counts2[i + 1] - counts2[i]]
+    return counts, indices, counts2, indices2
 
 
-def neighbour_lists(x, nrows, radius, origin):
+def neighbour_lists(x, nrows, radius, origin, inner=None):
     """Neighbours within ``radius`` [m] of the first ``nrows`` points of ``x`` (N, d).
 
     Returns (indptr, indices): the neighbours of row i are indices[indptr[i]:indptr[i+1]],
     any of the N points except i itself.  ``origin`` anchors the cell grid (cell = radius).
+    With ``inner`` [m] it returns ((indptr, indices), (indptr_in, indices_in)), the second
+    the sub-list closer than ``inner`` in the same order, found in the same sweep.
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     dim = x.shape[1]
     if x.shape[0] == 0:
-        return np.zeros(nrows + 1, dtype=np.int64), np.zeros(0, dtype=np.int64)
+        empty = (np.zeros(nrows + 1, dtype=np.int64), np.zeros(0, dtype=np.int64))
+        return empty if inner is None else (empty, empty)
     c = _bin(x, np.asarray(origin, dtype=np.float64), float(radius))
     cmin = c.min(axis=0) - 1
     shape = c.max(axis=0) - cmin + 2
-    return _search(x, int(nrows), c, cmin, shape, _STENCILS[dim], float(radius))
+    r_in = float(radius if inner is None else inner)
+    ptr, idx, ptr2, idx2 = _search(x, int(nrows), c, cmin, shape, _STENCILS[dim], float(radius), r_in)
+    return (ptr, idx) if inner is None else ((ptr, idx), (ptr2, idx2))
