@@ -64,6 +64,10 @@ SCHEMA = {
     "particles": Section(
         {
             "l0": Key("float+", REQUIRED, "Initial particle spacing l0 [m]."),
+            "jitter": Key("float0+", 0.0, "Random displacement of the fluid particles at "
+                          "t = 0, uniform in [-jitter, jitter] l0 along each axis (stress "
+                          "tests of perturbed lattices); below 0.5."),
+            "seed": Key("int0+", 0, "Seed of the jitter's random numbers."),
         },
         "Resolution.",
     ),
@@ -209,11 +213,13 @@ SCHEMA = {
     "monitors": Section(
         {
             "name": Key("str", REQUIRED, "Column header in probes.csv."),
-            "type": Key(("choice", ("extent", "density")), REQUIRED,
+            "type": Key(("choice", ("extent", "density", "kinetic_energy")), REQUIRED,
                         "extent: the largest coordinate along `axis` of the fluid particles "
                         "that lie within `band` l0 of `band_from` along `band_axis`, minus "
                         "`origin` [m] (a surge front, a residual column height); density: "
-                        "the mean n*/n0 over interior (non-surface) fluid particles [-]."),
+                        "the mean n*/n0 over interior (non-surface) fluid particles [-]; "
+                        "kinetic_energy: sum of rho l0^d |u|^2 / 2 over fluid particles "
+                        "[J, per metre of depth in 2D]."),
             "axis": Key("int0+", 0, "extent: the axis measured along."),
             "band_axis": Key("int0+", None, "extent: the axis of the band (default: the last "
                              "axis if `axis` is 0, else axis 0)."),
@@ -374,6 +380,8 @@ class Case:
     dim: int
     domain: Box
     l0: float
+    jitter: float
+    seed: int
     fluid: tuple
     walls: tuple
     physics: Physics
@@ -506,6 +514,8 @@ def _build(raw: dict, source_file=None) -> Case:
         raise CaseError("domain.upper: expected every component above domain.lower")
     particles = _section("particles", raw, dim)
     l0 = particles["l0"]
+    if particles["jitter"] >= 0.5:
+        raise CaseError(f"particles.jitter: expected a number below 0.5, got {particles['jitter']}")
     fluid = _section("fluid", raw, dim)
     if not fluid:
         raise CaseError("fluid: expected at least one block of fluid")
@@ -577,7 +587,8 @@ def _build(raw: dict, source_file=None) -> Case:
             raise CaseError(f"fluid[{i}]: block {list(b['lower'])}..{list(b['upper'])} "
                             "extends outside the domain")
     return Case(
-        name=name, dim=dim, domain=Box(**domain), l0=l0,
+        name=name, dim=dim, domain=Box(**domain), l0=l0, jitter=particles["jitter"],
+        seed=particles["seed"],
         fluid=tuple(Box(**b) for b in fluid),
         walls=tuple(Wall(**w) for w in walls),
         physics=Physics(**physics), scheme=Scheme(**scheme), time=Time(**time),

@@ -93,6 +93,7 @@ class Stepper:
         self.dt = case.time.dt_max
         self.ppe_iterations = []
         self.left_domain = 0
+        self.n_ghost = 0
         self.escaped = []          # (time, id, position, velocity) of the first that left (rank 0)
         self.halo_margin = 1.0 * case.l0
         self.keep_system = False   # tests: keep the last assembled PPE (by global ids)
@@ -128,6 +129,7 @@ class Stepper:
         no = p.n
         fluid = p.kind == FLUID
         X, U, K = self._exchange(halo, p.x, p.u, p.kind)
+        self.n_ghost = len(X) - no
         in_lap_all = K != DUMMY
 
         # 1. start-of-step number density n^t (only the sources that use it)

@@ -26,6 +26,9 @@ def monitor_values(case, parts, n_star, n0, dist):
             else:
                 v = float("nan")
             out.append(v)
+        elif m.type == "kinetic_energy":
+            e = 0.5 * case.physics.density * case.l0 ** case.dim * float((parts.u[fluid] ** 2).sum())
+            out.append(dist.sum(e))
         elif n_star is None:   # no step taken yet: no n* to report
             out.append(float("nan"))
         else:  # density: mean n*/n0 over interior (non-surface) fluid particles

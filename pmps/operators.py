@@ -13,6 +13,16 @@ import numpy as np
 from .kernels import weight
 
 
+@numba.njit(cache=True, inline="always")
+def dist2(x, i, j):
+    """|x_j - x_i|^2."""
+    r2 = 0.0
+    for a in range(x.shape[1]):
+        d = x[j, a] - x[i, a]
+        r2 += d * d
+    return r2
+
+
 @numba.njit(cache=True)
 def number_density(x, indptr, indices, nrows, re, kernel):
     """n_i = sum_{j != i} w(|r_ij|, re)  (eq. 7), for rows 0..nrows-1."""
@@ -22,10 +32,7 @@ def number_density(x, indptr, indices, nrows, re, kernel):
         s = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             s += weight(np.sqrt(r2), re, kernel)
         n[i] = s
     return n
@@ -40,10 +47,7 @@ def laplacian_vector(x, f, indptr, indices, nrows, re, kernel, coef):
     for i in range(nrows):
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             w = weight(np.sqrt(r2), re, kernel)
             if w != 0.0:
                 for b in range(m):
@@ -92,10 +96,7 @@ def ppe_rows(x, indptr, indices, nrows, unknown, in_lap, re, kernel, coef, diag_
             j = indices[q]
             if not in_lap[j]:
                 continue
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             w = weight(np.sqrt(r2), re, kernel)
             if w == 0.0:
                 continue
@@ -131,20 +132,14 @@ def gradient_original(x, p, indptr, indices, nrows, use, re, kernel, n0, rows):
             j = indices[q]
             if not use[j]:
                 continue
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             if r2 < re * re and p[j] < pmin:
                 pmin = p[j]
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
             if not use[j]:
                 continue
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             w = weight(np.sqrt(r2), re, kernel)
             if w == 0.0 or r2 == 0.0:
                 continue
@@ -173,10 +168,7 @@ def collision_impulse(x, u, movable, indptr, indices, nrows, dist, restitution):
             continue
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             if r2 >= dist * dist or r2 == 0.0:
                 continue
             r = np.sqrt(r2)
@@ -227,10 +219,7 @@ def any_neighbour(x, indptr, indices, nrows, flag, re):
             j = indices[q]
             if not flag[j]:
                 continue
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             if r2 < re * re:
                 out[i] = True
                 break
@@ -277,10 +266,7 @@ def gradient_cmps(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, pmin)
             j = indices[q]
             if not use[j]:
                 continue
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             w = weight(np.sqrt(r2), re, kernel)
             if w == 0.0 or r2 == 0.0:
                 continue
@@ -303,10 +289,7 @@ def local_minimum(x, p, indptr, indices, nrows, use, re):
             j = indices[q]
             if not use[j] or p[j] >= m:
                 continue
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             if r2 < re * re:
                 m = p[j]
         out[i] = m
@@ -325,10 +308,7 @@ def smoothing(x, u, indptr, indices, nrows, use, re, kernel, n0, rows):
             j = indices[q]
             if not use[j]:
                 continue
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             w = weight(np.sqrt(r2), re, kernel)
             if w != 0.0:
                 for a in range(dim):

@@ -166,6 +166,8 @@ class Run:
         st, dist = self.stepper, self.dist
         counts = {KIND_NAMES[k]: dist.sum(int((st.parts.kind == k).sum())) for k in KIND_NAMES}
         phases = {k: dist.max(v) for k, v in sorted(st.timers.total.items())}
+        load = dist.gather((st.parts.n, st.n_ghost))
+        load = dist.bcast(load)
         its = st.ppe_iterations
         return {
             "case": self.case.name,
@@ -182,6 +184,8 @@ class Run:
             "ppe_iterations": {"mean": float(np.mean(its)) if its else 0.0,
                                "max": int(max(its)) if its else 0, "per_step": its},
             "phase_time_s": phases,
+            "load": {"owned": [a for a, _ in load], "ghosts": [b for _, b in load],
+                     "imbalance": max(a for a, _ in load) / max(1e-300, np.mean([a for a, _ in load]))},
             "lattice": {"n0": st.c.n0, "n0_lap": st.c.n0_lap, "lambda": st.c.lam},
             "machine": {"python": platform.python_version(), "host_cpus": os.cpu_count()},
         }

@@ -40,6 +40,13 @@ def _summary(out):
     return json.loads((out / "summary.json").read_text())
 
 
+def _shared_dir(comm, factory, name):
+    """One temporary directory for every rank."""
+    from pathlib import Path
+    tmp = factory.mktemp(name) if comm.rank == 0 else None
+    return Path(comm.bcast(str(tmp), root=0))
+
+
 def _shared(comm, fn):
     """fn() on rank 0, its result on every rank (a failure on rank 0 fails every rank)."""
     res = None
@@ -57,9 +64,7 @@ def _shared(comm, fn):
 def hydrostatic(comm, tmp_path_factory):
     if comm.size > 2:
         pytest.skip("the 2 s still tank is checked on 1 and 2 ranks")
-    tmp = tmp_path_factory.mktemp("hydro") if comm.rank == 0 else None
-    from pathlib import Path
-    tmp = Path(comm.bcast(str(tmp), root=0))
+    tmp = _shared_dir(comm, tmp_path_factory, "hydro")
     outs = {p: _run(comm, tmp, "hydrostatic.yaml", p) for p in ("original", "improved")}
 
     def figures():
@@ -107,9 +112,7 @@ def test_hydrostatic_improved_fluctuation_under_2_percent(hydrostatic):
 def dam_break(comm, tmp_path_factory):
     if comm.size > 2:
         pytest.skip("the dam break is checked on 1 and 2 ranks")
-    tmp = tmp_path_factory.mktemp("dam") if comm.rank == 0 else None
-    from pathlib import Path
-    tmp = Path(comm.bcast(str(tmp), root=0))
+    tmp = _shared_dir(comm, tmp_path_factory, "dam")
     outs = {p: _run(comm, tmp, "dam_break.yaml", p, ["time.end=1.0"])
             for p in ("original", "improved")}
 
