@@ -240,6 +240,8 @@ SCHEMA = {
     "solver": Section(
         {
             "prefix": Key("str", "ppe_", "PETSc options prefix of the pressure solver."),
+            "warm_start": Key("bool", False, "Start the KSP from each particle's pressure of "
+                              "the previous step instead of zero."),
             "options": Key("map", {}, "PETSc options (without the prefix and dash) used "
                            "unless given on the command line, e.g. {ksp_rtol: 1.0e-10}. "
                            "Defaults: ksp_type cg, pc_type hypre, pc_hypre_type boomeramg, "
@@ -365,6 +367,7 @@ class Monitor:
 @dataclass(frozen=True)
 class Solver:
     prefix: str
+    warm_start: bool
     options: dict
 
 

@@ -267,8 +267,9 @@ class Stepper:
         if self.keep_system:
             self.last_system = dict(rows_gid=self.parts.gid[rows], start=start, ptr=A[0],
                                     cols=A[1], vals=A[2], rhs=rhs)
+        guess = self.parts.p[rows] if self.case.solver.warm_start else None
         with self.timers.phase("solve"):
-            sol, its = self.solver.solve(int(rows.sum()), A[0], A[1], A[2], rhs)
+            sol, its = self.solver.solve(int(rows.sum()), A[0], A[1], A[2], rhs, guess)
         self.ppe_iterations.append(its)
         return sol, rows, surface
 
