@@ -34,6 +34,10 @@ scheme:
   # rank: clamp off / on: front RMS error 0.115 / 0.089 a, probe B high-pass RMS 0.088 /
   # 0.066 rho g 2a (the original scheme: 0.245 a, 0.148).
   clamp_negative: true
+  # Collisions stop the rare particle that a pressure spike throws out of the water
+  # (8 mm, to 2.5 s: off, one particle left the domain at 7.9 m/s at t = 2.2 s; on, none;
+  # front 0.089 / 0.087 a, probe B high-pass RMS over 2.5 s 0.087 / 0.048 rho g 2a).
+  collision: true
 time:
   end: 2.5
   courant: 0.2
