@@ -160,12 +160,17 @@ SCHEMA = {
                             "Pressure gradient: original, eq. 4, (P_j - P_hat_i) with P_hat_i "
                             "the minimum over i and its neighbours; cmps, eq. 12 as printed, "
                             "(P_i + P_j - P_hat_i - P_hat_j), momentum-conserving."),
-            "regularisation": Key(("choice", ("none", "xsph")), None,
-                                  "Particle regularisation: none, or xsph: particles move with "
+            "regularisation": Key(("choice", ("none", "xsph", "shifting")), None,
+                                  "Particle regularisation: none; xsph: particles move with "
                                   "u_i + epsilon sum_j (u_j - u_i) w_ij / n0 over fluid "
                                   "neighbours (Monaghan & Kos 1999), the velocity itself "
-                                  "unchanged."),
+                                  "unchanged; shifting: interior (non-surface) fluid particles "
+                                  "move by -shifting_coefficient l0^2 grad C, grad C_i = d/n0 "
+                                  "sum_j r_ij/|r_ij|^2 w_ij (towards emptier space; Xu et al. "
+                                  "2009 in MPS form)."),
             "xsph_epsilon": Key("float0+", 0.05, "epsilon of the xsph regularisation."),
+            "shifting_coefficient": Key("float0+", 0.01, "Coefficient of the shifting "
+                                        "regularisation (dimensionless)."),
             "clamp_negative": Key("bool", None, "Safeguard: set negative pressures to 0 "
                                   "before the gradient."),
             "collision": Key("bool", None, "Safeguard: collision model, pairs closer than "
@@ -308,6 +313,7 @@ class Scheme:
     gradient: str
     regularisation: str
     xsph_epsilon: float
+    shifting_coefficient: float
     clamp_negative: bool
     collision: bool
     collision_distance: float

@@ -199,6 +199,13 @@ class Stepper:
             with self.timers.phase("operators"):
                 x_new += dt * s.xsph_epsilon * ops.smoothing(
                     Xs, Un, sptr, sidx, no, K == FLUID, c.re_n, c.kernel, c.n0, fluid)
+        if s.regularisation == "shifting" and s.shifting_coefficient > 0:
+            with self.timers.phase("operators"):
+                ones = np.ones(len(Xs))
+                # grad C = d/n0 sum_j r_ij/|r_ij|^2 w_ij: eq. 12's pair form with P = 1, P_hat = 0
+                grad_c = 0.5 * ops.gradient_cmps(Xs, ones, sptr, sidx, no, in_lap_all, c.re_n,
+                                                 c.kernel, c.n0, fluid & ~surface, 0.0 * ones)
+                x_new -= s.shifting_coefficient * c.l0 ** 2 * grad_c
         p.u, p.x, p.p, p.surface = u_new, x_new, pres, surface
         self.n_star = n_star
         self.t += dt
