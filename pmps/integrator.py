@@ -177,41 +177,53 @@ class Stepper:
             np.maximum(pres, 0.0, out=pres)
 
         # 6. pressure gradient at r*, correction (eqs. 10, 22-23)
-        (P,) = self._exchange(halo, pres)
-        with self.timers.phase("operators"):
-            if s.gradient == "cmps":
-                pmin = ops.local_minimum(Xs, P, sptr, sidx, no, in_lap_all, c.re_n)
-            else:
-                grad = ops.gradient_original(Xs, P, sptr, sidx, no, in_lap_all, c.re_n,
-                                             c.kernel, c.n0, fluid)
-        if s.gradient == "cmps":
-            (Pmin,) = self._exchange(halo, pmin)
-            with self.timers.phase("operators"):
-                grad = ops.gradient_cmps(Xs, P, sptr, sidx, no, in_lap_all, c.re_n, c.kernel,
-                                         c.n0, fluid, Pmin)
+        grad = self._gradient(halo, Xs, sptr, sidx, no, pres, in_lap_all, fluid)
         with self.timers.phase("operators"):
             du = -dt / c.rho * grad
             u_new = u_star + du
             x_new = x_star + dt * du
-        # 7. regularisation: XSPH on the advection velocity
-        if s.regularisation == "xsph" and s.xsph_epsilon > 0:
-            (Un,) = self._exchange(halo, u_new)
-            with self.timers.phase("operators"):
-                x_new += dt * s.xsph_epsilon * ops.smoothing(
-                    Xs, Un, sptr, sidx, no, K == FLUID, c.re_n, c.kernel, c.n0, fluid)
-        if s.regularisation == "shifting" and s.shifting_coefficient > 0:
-            with self.timers.phase("operators"):
-                ones = np.ones(len(Xs))
-                # grad C = d/n0 sum_j r_ij/|r_ij|^2 w_ij: eq. 12's pair form with P = 1, P_hat = 0
-                grad_c = 0.5 * ops.gradient_cmps(Xs, ones, sptr, sidx, no, in_lap_all, c.re_n,
-                                                 c.kernel, c.n0, fluid & ~surface, 0.0 * ones)
-                x_new -= s.shifting_coefficient * c.l0 ** 2 * grad_c
+        # 7. particle regularisation (moves positions only)
+        x_new += self._regularisation(halo, Xs, sptr, sidx, no, u_new, K, in_lap_all,
+                                      fluid, surface, dt)
         p.u, p.x, p.p, p.surface = u_new, x_new, pres, surface
         self.n_star = n_star
         self.t += dt
         self.step_count += 1
         self._remove_escaped()
         self.dt = self._next_dt()
+
+    def _gradient(self, halo, Xs, sptr, sidx, no, pres, use, fluid):
+        """<grad P> at r* for the fluid rows (eq. 4 or eq. 12)."""
+        c, s = self.c, self.case.scheme
+        (P,) = self._exchange(halo, pres)
+        if s.gradient == "original":
+            with self.timers.phase("operators"):
+                return ops.gradient_original(Xs, P, sptr, sidx, no, use, c.re_n, c.kernel,
+                                             c.n0, fluid)
+        with self.timers.phase("operators"):
+            pmin = ops.local_minimum(Xs, P, sptr, sidx, no, use, c.re_n)
+        (Pmin,) = self._exchange(halo, pmin)
+        with self.timers.phase("operators"):
+            return ops.gradient_cmps(Xs, P, sptr, sidx, no, use, c.re_n, c.kernel, c.n0,
+                                     fluid, Pmin)
+
+    def _regularisation(self, halo, Xs, sptr, sidx, no, u_new, K, use, fluid, surface, dt):
+        """Position change of the regularisation (method.md section 5, cause 2)."""
+        c, s = self.c, self.case.scheme
+        if s.regularisation == "xsph" and s.xsph_epsilon > 0:
+            # XSPH on the advection velocity
+            (Un,) = self._exchange(halo, u_new)
+            with self.timers.phase("operators"):
+                return dt * s.xsph_epsilon * ops.smoothing(
+                    Xs, Un, sptr, sidx, no, K == FLUID, c.re_n, c.kernel, c.n0, fluid)
+        if s.regularisation == "shifting" and s.shifting_coefficient > 0:
+            with self.timers.phase("operators"):
+                ones = np.ones(len(Xs))
+                # grad C = d/n0 sum_j r_ij/|r_ij|^2 w_ij: eq. 12's pair form with P = 1, P_hat = 0
+                grad_c = 0.5 * ops.gradient_cmps(Xs, ones, sptr, sidx, no, use, c.re_n,
+                                                 c.kernel, c.n0, fluid & ~surface, 0.0 * ones)
+                return -s.shifting_coefficient * c.l0 ** 2 * grad_c
+        return 0.0
 
     def _surface(self, Xs, ptr, idx, sptr, sidx, no, n_star, K):
         """Dirichlet (P = 0) flags of the owned rows (method.md section 4)."""
