@@ -1,0 +1,57 @@
+"""The command line end to end: a short run writes every file, `plot` turns it into PNGs,
+and a run that blows up stops with status 1, one line, and its files kept."""
+import json
+import os
+import subprocess
+
+import numpy as np
+
+from conftest import venv_python
+from helpers import ROOT
+
+
+def _pmps(*args):
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    return subprocess.run([venv_python(), "-m", "pmps", *map(str, args)], capture_output=True,
+                          text=True, cwd=ROOT, env=env, timeout=300)
+
+
+def test_run_then_plot(tmp_path):
+    out = tmp_path / "run"
+    r = _pmps(ROOT / "cases" / "dam_break.yaml", "--out", out, "--set", "time.end=0.03",
+              "--set", "output.interval=0.01", "--quiet")
+    assert r.returncode == 0, r.stderr
+    for f in ("state.h5", "state.xdmf", "probes.csv", "summary.json", "case.yaml"):
+        assert (out / f).is_file(), f
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "finished" and s["steps"] > 0
+    header = (out / "probes.csv").read_text().splitlines()[0].split(",")
+    assert header == ["time", "B", "C", "front", "height", "density"]
+    front = np.genfromtxt(out / "probes.csv", delimiter=",", names=True)["front"]
+    assert abs(front[0] - 0.144) < 1e-9      # last of 18 columns at 0.140 m, plus l0/2
+    r = _pmps("plot", out, "--times", "0.0,0.03")
+    assert r.returncode == 0, r.stderr
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    assert "probes.png" in pngs and "front.png" in pngs and "height.png" in pngs
+    assert sum(n.startswith("snapshot_") for n in pngs) == 2
+    for n in pngs:
+        assert (out / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_plot_of_a_non_run_directory_is_an_error(tmp_path):
+    r = _pmps("plot", tmp_path)
+    assert r.returncode == 2 and "not a run directory" in r.stdout
+
+
+def test_blow_up_stops_with_status_1_and_keeps_the_files(tmp_path):
+    out = tmp_path / "run"
+    # a 1 cm/s speed limit is crossed within the first steps of the collapse
+    r = _pmps(ROOT / "cases" / "dam_break.yaml", "--out", out, "--set", "time.max_speed=0.01",
+              "--quiet")
+    assert r.returncode == 1
+    lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert lines[0].startswith("pmps: run stopped:") and "max_speed" in lines[0]
+    assert "Traceback" not in r.stderr
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"].startswith("failed at t =")
+    assert (out / "state.h5").is_file() and (out / "probes.csv").stat().st_size > 0
