@@ -86,6 +86,9 @@ SETTINGS = {
         timeout=14400),
 }
 
+# The lengths the issue asks for, where a preset was cut to fit its time budget.
+NOMINAL = {"quick": {"hydro_end": 1.0, "hydro_window": (0.5, 1.0), "dam_end": 0.4}}
+
 SOLVER_SETS = [
     ("default (CG + BoomerAMG)", []),
     ("AMG strong_threshold 0.5", ["-ppe_pc_hypre_boomeramg_strong_threshold", "0.5"]),
@@ -148,9 +151,12 @@ def tag(l0):
 
 
 def table(header, rows):
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    """A Markdown table; a '|' inside a cell (|mean − 1|) is escaped."""
+    def cell(c):
+        return str(c).replace("|", "\\|")
+    out = ["| " + " | ".join(cell(h) for h in header) + " |", "|" + "---|" * len(header)]
     for r in rows:
-        out.append("| " + " | ".join(str(c) for c in r) + " |")
+        out.append("| " + " | ".join(cell(c) for c in r) + " |")
     return "\n".join(out) + "\n"
 
 
@@ -224,6 +230,7 @@ class Result:
         self.foreign = None      # cores used by other processes during the run
         self.metrics = {}
         self.note = ""           # what the runner changed after a first failure (‡)
+        self.timed = True        # False: a correctness run (no quiet-machine wait, no †)
 
     @property
     def ok(self):
@@ -240,7 +247,8 @@ class Result:
     @property
     def disturbed(self):
         """Other processes wanted cores this run's ranks needed (more than a quarter core)."""
-        return self.foreign is not None and self.foreign > max(0, NCPU - self.ranks) + 0.25
+        return (self.timed and self.foreign is not None
+                and self.foreign > max(0, NCPU - self.ranks) + 0.25)
 
     def particles(self, kind=None):
         n = self.summary.get("particles_initial") or {}
@@ -288,8 +296,10 @@ class Bench:
         os.makedirs(self.runs_dir, exist_ok=True)
 
     # -- the one place pmps is started -------------------------------------------
-    def run(self, name, case, sets=(), ranks=2, petsc=(), warm=True, retry_domain=True):
-        """Run pmps on ``ranks`` ranks into DIR/runs/NAME; returns a Result (never raises)."""
+    def run(self, name, case, sets=(), ranks=2, petsc=(), warm=True, retry_domain=True,
+            timed=True):
+        """Run pmps on ``ranks`` ranks into DIR/runs/NAME; returns a Result (never raises).
+        ``timed=False``: a correctness run, started without waiting for a quiet machine."""
         if warm:
             self.warmup(case, sets)
         run_dir = os.path.join(self.runs_dir, name)
@@ -304,9 +314,10 @@ class Bench:
             cmd += ["--set", s]
         cmd += list(petsc)
         res = Result(name, run_dir, ranks, cmd)
+        res.timed = timed
         with open(os.path.join(run_dir, "command.txt"), "w") as fh:
             fh.write(shlex.join(cmd) + "\n")
-        if warm:                              # warm-ups only compile: no need to wait
+        if warm and timed:                    # warm-ups only compile: no need to wait
             self._wait_for_quiet(name, ranks)
         if warm:
             self.n_runs += 1
@@ -349,7 +360,7 @@ class Bench:
                 log(f"  {name}: the case's domain is too small for this lattice; rerunning "
                     f"with {' '.join('--set ' + x for x in bigger)}")
                 res = self.run(name, case, list(sets) + bigger, ranks, petsc, warm,
-                               retry_domain=False)
+                               retry_domain=False, timed=timed)
                 res.note = (f"as given, the run stopped with '{first}'; rerun with "
                             f"`{' '.join('--set ' + x for x in bigger)}` (only the box that "
                             "removes escaped particles changes)")
@@ -618,7 +629,18 @@ def lengths_text(b):
         f"variants to {S['variants_end']:g} s; solver study: dam break to "
         f"{S['solver_dam_end']:g} s, tank {S['solver_hydro_end']:g} s; scaling: "
         f"{S['scaling_end']:g} s at l0 = {mm(S['scaling_l0'])} mm, uneven splits "
-        f"{S['split_end']:g} s at 10 mm.\n")
+        f"{S['split_end']:g} s at 10 mm.{cuts_text(b)}\n")
+
+
+def cuts_text(b):
+    nom = NOMINAL.get(b.preset, {})
+    diff = [f"{k} {b.S[k]} instead of {v}" for k, v in nom.items() if b.S.get(k) != v]
+    if not diff:
+        return ""
+    return (" Cut (run lengths only, never the studies) so that the preset takes about 10 "
+            "minutes on 2 cores: " + "; ".join(diff).replace("(", "[").replace(")", "]") + "."
+            + (" At the headline's length the 4 mm dam-break rows are the headline runs."
+               if b.S.get("dam_end") == b.S.get("headline_end") else ""))
 
 
 DISTURBED_NOTE = ("† other processes (not started by this runner) competed for the cores this "
@@ -1013,7 +1035,8 @@ def sec_scaling(b):
     # uneven splits: 1-4 ranks on the 10 mm tank
     split = {}
     for n in (1, 2, 3, 4):
-        split[n] = b.run(f"split_10mm_{n}rank", HYDRO, [f"time.end={S['split_end']:g}"], ranks=n)
+        split[n] = b.run(f"split_10mm_{n}rank", HYDRO, [f"time.end={S['split_end']:g}"], ranks=n,
+                         timed=False)
         hydro_metrics(split[n], (0.0, S["split_end"]))
     ref = split[1]
     rows = []
@@ -1042,7 +1065,8 @@ def sec_scaling(b):
         table(["ranks", "status", "initial", "final", "conserved", "owned per rank",
                "ghosts per rank", "imbalance", "Δ probe mean vs 1 rank"], rows),
     ]
-    txt.append(footnotes(list(runs.values()) + list(split.values())))
+    txt.append(footnotes(list(runs.values())))
+    txt.append(notes(split.values()))
     b.scaling = runs
     b.split = split
     return "\n".join(txt)
@@ -1102,7 +1126,7 @@ def sec_phases(b):
         ax.set_yticklabels([s[0] for s in shares], fontsize=7)
         ax.invert_yaxis()
         ax.set_xlabel("% of loop wall time")
-        ax.set_xlim(0, 105)
+        ax.set_xlim(0, max(105.0, float(left.max()) + 3))
         ax.legend(fontsize=7, ncol=len(PHASES), loc="lower center", bbox_to_anchor=(0.5, 1.0))
         fig.tight_layout()
         txt.append(b.fig(fig, "phases.png", "phase shares of the loop"))
