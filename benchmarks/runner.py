@@ -1190,10 +1190,17 @@ def sec_stress(b):
     txt.append(footnotes([r for _, r in runs]))
     plt = _plt()
     fig, ax = plt.subplots(figsize=(9, 5))
+    top = 0.0
     for label, r in runs:
         if "ke" in r.metrics and "dam" not in r.name:
-            ke = np.maximum(r.metrics["ke"], 1e-12)
-            ax.semilogy(r.metrics["ke_t"], ke, lw=0.9, label=label)
+            t, ke = r.metrics["ke_t"], r.metrics["ke"]
+            sel = t > 0                                  # KE(0) = 0: the tanks start at rest
+            if sel.any():
+                top = max(top, float(ke[sel].max()))
+                ax.semilogy(t[sel], np.maximum(ke[sel], 1e-30), lw=0.9,
+                            label=label + ("" if r.ok else " (blew up)"))
+    if top > 0:
+        ax.set_ylim(top * 1e-4, top * 3)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("kinetic energy [J/m]")
     ax.set_title("Stress tests: kinetic energy of the tanks (state.h5 frames)")
