@@ -90,17 +90,21 @@ SETTINGS = {
 NOMINAL = {"quick": {"hydro_end": 1.0, "hydro_window": (0.5, 1.0), "dam_end": 0.4}}
 
 SOLVER_SETS = [
-    ("default (CG + BoomerAMG)", []),
-    ("AMG strong_threshold 0.5", ["-ppe_pc_hypre_boomeramg_strong_threshold", "0.5"]),
-    ("AMG HMIS + ext+i, P_max 4", ["-ppe_pc_hypre_boomeramg_coarsen_type", "HMIS",
+    ("default (CG; bjacobi/ICC below 8000 rows, else BoomerAMG st 0.5 trunc 0.3)", []),
+    ("CG + BoomerAMG (st 0.5, trunc 0.3)", ["-ppe_pc_type", "hypre"]),
+    ("CG + BoomerAMG, hypre's defaults", ["-ppe_pc_type", "hypre",
+                                          "-ppe_pc_hypre_boomeramg_strong_threshold", "0.25",
+                                          "-ppe_pc_hypre_boomeramg_truncfactor", "0"]),
+    ("AMG HMIS + ext+i, P_max 4", ["-ppe_pc_type", "hypre",
+                                   "-ppe_pc_hypre_boomeramg_coarsen_type", "HMIS",
                                    "-ppe_pc_hypre_boomeramg_interp_type", "ext+i",
                                    "-ppe_pc_hypre_boomeramg_P_max", "4"]),
+    ("CG + bjacobi/ICC", ["-ppe_pc_type", "bjacobi"]),
     ("CG + GAMG", ["-ppe_pc_type", "gamg"]),
     ("GMRES + bjacobi/ILU", ["-ppe_ksp_type", "gmres", "-ppe_pc_type", "bjacobi",
                              "-ppe_sub_pc_type", "ilu"]),
     ("direct LU (MUMPS)", ["-ppe_ksp_type", "preonly", "-ppe_pc_type", "lu",
                            "-ppe_pc_factor_mat_solver_type", "mumps"]),
-    ("CG + ICC", ["-ppe_pc_type", "icc"]),
 ]
 
 VARIANTS = [
@@ -738,11 +742,11 @@ def sec_hydro(b):
             o_mean = o_field = None
             if prev is not None:
                 o_mean = order(prev[1].metrics.get("mean_err"), m.get("mean_err"), prev[0], l0)
-                o_field = order(prev[1].metrics.get("field_rms"), m.get("field_rms"), prev[0], l0)
+                o_field = order(prev[1].metrics.get("field_rms_mean"), m.get("field_rms_mean"), prev[0], l0)
             rows.append([preset, mm(l0), r.status_cell(), f(r.particles(), "d"),
                          f(r.steps if r.ok else None, "d"), r.wall_cell(),
                          f(m.get("mean_err"), ".4f"), f(m.get("probe_std"), ".4f"),
-                         f(m.get("field_rms"), ".4f"), f(m.get("max_fluid_speed"), ".3g"),
+                         f(m.get("field_rms_mean"), ".4f"), f(m.get("max_fluid_speed"), ".3g"),
                          f(o_mean, "+.2f"), f(o_field, "+.2f")])
             prev = (l0, r)
     txt = [
@@ -751,7 +755,8 @@ def sec_hydro(b):
         f"{S['hydro_end']:g} s. Figures from `hydrostatic_figures(run, depth=0.3, "
         f"window=({win[0]:g}, {win[1]:g}))`, all relative to ρgH: probe A mean error "
         "|mean − 1| and standard deviation over the window, field RMS of p − ρg(H − y) "
-        "over all fluid particles at the last frame; max fluid speed at the last frame "
+        "over all fluid particles averaged over the frames in the window (one frame's "
+        "value varies between runs: the field oscillates); max fluid speed at the last frame "
         "[m/s]. Observed order = slope of log(error) against log(l0) from the previous "
         "(coarser) row; positive means the error falls as l0 falls.\n",
         table(["preset", "l0 [mm]", "status", "particles", "steps", "wall [s]", "|mean − 1|",
@@ -763,7 +768,7 @@ def sec_hydro(b):
     plt = _plt()
     fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
     foms = [("mean_err", "|probe mean − 1|"), ("probe_std", "probe std / ρgH"),
-            ("field_rms", "field RMS / ρgH")]
+            ("field_rms_mean", "field RMS (time mean) / ρgH")]
     for j, (key, lab) in enumerate(foms):
         for i, (xkey, xlab) in enumerate([("wall", "loop wall time [s]"),
                                           ("n", "particles")]):
@@ -906,6 +911,9 @@ def sec_solver(b):
     warm = pmps_has_key("solver.warm_start")
     if warm:
         sets_.append(("default + warm start", [], ["solver.warm_start=true"]))
+    if pmps_has_key("solver.reuse_preconditioner"):
+        sets_.append(("BoomerAMG, preconditioner kept 5 steps", ["-ppe_pc_type", "hypre"],
+                      ["solver.reuse_preconditioner=5"]))
     b.solver_sets = sets_
     out = {}
     txt = [
@@ -915,9 +923,9 @@ def sec_solver(b):
         f"({int(round(S['solver_hydro_end'] / 1e-3))} steps). 2 ranks. PETSc's ICC has no "
         "parallel (MPIAIJ) implementation: where it fails on 2 ranks it is rerun on 1 rank, "
         "beside a 1-rank run of the default for comparison (rows marked **1 rank**). Solve "
-        "time per step = phase_time_s.solve / steps (it includes creating the KSP and the "
-        "preconditioner set-up, which pmps redoes every step); share = solve / loop wall "
-        "time.\n",
+        "time per step = phase_time_s.solve / steps (it includes creating the matrix, the "
+        "KSP and the preconditioner set-up, which pmps redoes every step unless "
+        "`solver.reuse_preconditioner` says otherwise); share = solve / loop wall time.\n",
     ]
     if warm:
         txt.append("Warm start: this pmps has the case key `solver.warm_start` (start the KSP "
@@ -981,7 +989,7 @@ def sec_solver(b):
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.5))
     series = [(sname, si) for si, (sname, _, _) in enumerate(b.solver_sets)]
-    series.append(("default (CG + BoomerAMG), 1 rank", "default_1rank"))
+    series.append(("default solver, 1 rank", "default_1rank"))
     for sname, si in series:
         xs, its, per, one = [], [], [], False
         for l0 in S["solver_hydro_l0"]:
@@ -1105,7 +1113,7 @@ def sec_phases(b):
                     [f(x, ".1f") for x in ph] + [f(other, ".1f")])
     txt = [
         "## Where the time goes\n",
-        "summary.json `phase_time_s` (each phase's total, max over ranks) as % of the loop "
+        "summary.json `phase_time_s` (each phase's total, mean over ranks) as % of the loop "
         "wall time, for the runs above. 'other' = 100 − the phases (bookkeeping between "
         "phases: time-step control, particle removal, Python overhead); it is negative where "
         "the ranks are busy in different phases at different times (each phase is the max over "

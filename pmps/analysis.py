@@ -26,7 +26,11 @@ def hydrostatic_figures(run_dir, depth, probe="A", window=(0.5, 2.0), rho=1000.0
     - ``probe_mean``: mean of the probe's pressure over ``window`` / rho g H;
     - ``probe_std``: its standard deviation over the window / rho g H;
     - ``field_rms``: RMS over all fluid particles of p - rho g (H - y) at the frame
-      nearest ``field_time`` (default: the last frame) / rho g H.
+      nearest ``field_time`` (default: the last frame) / rho g H (one snapshot);
+    - ``field_rms_mean``: the same RMS averaged over the frames inside ``window`` (the
+      field oscillates, so one snapshot's value varies between runs);
+    - ``max_fluid_speed`` [m/s] at that frame and ``rms_fluid_speed_mean`` [m/s], the
+      RMS fluid speed averaged over the frames inside the window.
     """
     ref = rho * g * depth
     pr = read_probes(run_dir)
@@ -35,16 +39,26 @@ def hydrostatic_figures(run_dir, depth, probe="A", window=(0.5, 2.0), rho=1000.0
     frames = read_frames(os.path.join(run_dir, "state.h5"))
     times = np.array([f["time"] for f in frames])
     fr = frames[-1] if field_time is None else frames[int(np.argmin(abs(times - field_time)))]
-    fl = fr["kind"] == FLUID
-    y = fr["position"][fl, -1]
-    dev = fr["pressure"][fl] - rho * g * (depth - y)
+
+    def field(f):
+        fl = f["kind"] == FLUID
+        dev = f["pressure"][fl] - rho * g * (depth - f["position"][fl, -1])
+        speed = np.sqrt((f["velocity"][fl] ** 2).sum(axis=1))
+        return float(np.sqrt(np.mean(dev ** 2)) / ref), speed
+
+    rms, speed = field(fr)
+    inside = [field(f) for f, tf in zip(frames, times)
+              if window[0] - 1e-9 <= tf <= window[1] + 1e-9]
     return {
         "probe_mean": float(pa[m].mean() / ref),
         "probe_std": float(pa[m].std() / ref),
-        "field_rms": float(np.sqrt(np.mean(dev ** 2)) / ref),
+        "field_rms": rms,
+        "field_rms_mean": float(np.mean([r for r, _ in inside])) if inside else float("nan"),
         "field_time": fr["time"],
         "samples": int(m.sum()),
-        "max_fluid_speed": float(np.sqrt((fr["velocity"][fl] ** 2).sum(axis=1)).max()),
+        "max_fluid_speed": float(speed.max()),
+        "rms_fluid_speed_mean": (float(np.mean([np.sqrt(np.mean(v ** 2)) for _, v in inside]))
+                                 if inside else float("nan")),
     }
 
 

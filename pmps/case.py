@@ -247,10 +247,17 @@ SCHEMA = {
             "prefix": Key("str", "ppe_", "PETSc options prefix of the pressure solver."),
             "warm_start": Key("bool", False, "Start the KSP from each particle's pressure of "
                               "the previous step instead of zero."),
+            "reuse_preconditioner": Key("int+", 1, "Solves that share one preconditioner: "
+                                        "it is rebuilt every k steps and whenever a particle "
+                                        "changes rank; 1 = rebuilt every step (measured: "
+                                        "BoomerAMG kept 5 steps, one rank, 4 mm dam break: "
+                                        "iterations 5.9 -> 8.6, PPE time -30 %; on 2 ranks "
+                                        "migration forces most rebuilds)."),
             "options": Key("map", {}, "PETSc options (without the prefix and dash) used "
                            "unless given on the command line, e.g. {ksp_rtol: 1.0e-10}. "
-                           "Defaults: ksp_type cg, pc_type hypre, pc_hypre_type boomeramg, "
-                           "ksp_rtol 1e-8."),
+                           "Defaults: ksp_type cg, ksp_rtol 1e-8; without a pc_type, bjacobi "
+                           "with ICC below 8000 rows and hypre BoomerAMG from there (README: "
+                           "PETSc options)."),
         },
         "The pressure Poisson solver (PETSc KSP).",
     ),
@@ -374,6 +381,7 @@ class Monitor:
 class Solver:
     prefix: str
     warm_start: bool
+    reuse_preconditioner: int
     options: dict
 
 

@@ -17,7 +17,7 @@ import numpy as np
 from . import operators as ops
 from .case import Case
 from .kernels import KERNELS, lattice_constants
-from .neighbours import neighbour_lists
+from .neighbours import VerletLists, max_displacement
 from .particles import DUMMY, FLUID, Particles
 
 
@@ -96,6 +96,15 @@ class Stepper:
         self.n_ghost = 0
         self.escaped = []          # (time, id, position, velocity) of the first that left (rank 0)
         self.halo_margin = 1.0 * case.l0
+        # lists at r* hold pairs up to list_margin beyond the radii: the collision pass
+        # moves particles by dt |du| (a few hundredths of l0), so they need no new filter.
+        # Verlet skin of the step's single neighbour search: a step moves a particle by at
+        # most about courant * l0, a pair closes in by twice that, plus list_margin
+        # (within the halo's margin)
+        self.list_margin = 0.1 * case.l0
+        self.skin = min(self.halo_margin, (2.0 * case.time.courant + 0.3) * case.l0)
+        self._rows_gid = None      # particle of each PPE row at the last solve
+        self.extra_searches = 0    # steps where a particle outran the skin (second search)
         self.keep_system = False   # tests: keep the last assembled PPE (by global ids)
         self.last_system = None
         self.n_star = np.zeros(parts.n)
@@ -107,11 +116,18 @@ class Stepper:
             ghosts = halo.update(*owned)
         return [np.concatenate([o, g]) for o, g in zip(owned, ghosts)]
 
-    def _neighbours(self, x, nrows):
-        """Neighbour lists of the owned rows among all local particles: within re_max
-        (for the re_lap operators) and its re_n part (for everything else)."""
+    def _candidates(self, x, nrows):
+        """One cell search per step: candidates within re_max + skin of the owned rows."""
+        c = self.c
         with self.timers.phase("neighbours"):
-            return neighbour_lists(x, nrows, self.c.re_max, self.c.origin, inner=self.c.re_n)
+            return VerletLists(x, nrows, c.re_max, c.re_n, self.skin, c.origin)
+
+    def _neighbours(self, verlet, x):
+        """Neighbour lists of the owned rows among all local particles at positions x:
+        within re_max (for the re_lap operators) and its re_n part (everything else),
+        with room for the collision pass's small moves (``list_margin``)."""
+        with self.timers.phase("neighbours"):
+            return verlet.at(x, self.list_margin)
 
     # -- the step ----------------------------------------------------------
     def step(self):
@@ -132,10 +148,13 @@ class Stepper:
         self.n_ghost = len(X) - no
         in_lap_all = K != DUMMY
 
+        # one cell search per step: at x^t its candidates serve for re_lap (operators skip
+        # pairs beyond their radius), its inner list for re_n
+        verlet = self._candidates(X, no)
+        (ptr, idx), (sptr, sidx) = verlet.candidates, verlet.inner_at_start
+
         # 1. start-of-step number density n^t (only the sources that use it)
         need_nt = s.source in ("step", "step+relax", "mixed")
-        if need_nt or c.nu > 0.0:
-            (ptr, idx), (sptr, sidx) = self._neighbours(X, no)
         if need_nt:
             with self.timers.phase("operators"):
                 n_t = ops.number_density(X, sptr, sidx, no, c.re_n, c.kernel)
@@ -147,15 +166,17 @@ class Stepper:
             u_star = np.where(fluid[:, None], p.u + dt * acc, 0.0)
             x_star = p.x + dt * u_star
         Xs, Us = self._exchange(halo, x_star, u_star)
-        (ptr, idx), (sptr, sidx) = self._neighbours(Xs, no)
+        (ptr, idx), (sptr, sidx) = self._neighbours(verlet, Xs)
         if s.collision:
             with self.timers.phase("operators"):
                 du = ops.collision_impulse(Xs, Us, K == FLUID, sptr, sidx, no,
                                            s.collision_distance * c.l0, s.restitution)
                 u_star = u_star + du
                 x_star = x_star + dt * du
+            Xs_old = Xs
             Xs, Us = self._exchange(halo, x_star, u_star)
-            (ptr, idx), (sptr, sidx) = self._neighbours(Xs, no)
+            if 2.0 * max_displacement(Xs, Xs_old) >= self.list_margin:
+                (ptr, idx), (sptr, sidx) = self._neighbours(verlet, Xs)
         moved = dist.max(np.abs(x_star - p.x).max() if no else 0.0)
         if 2.0 * moved > self.halo_margin:
             raise Unstable(f"particles moved {moved:.3g} m in one step, more than the halo "
@@ -169,10 +190,8 @@ class Stepper:
         with self.timers.phase("operators"):
             src = self._source(n_star, n_t if need_nt else None, fluid, dt, Xs, Us, sptr, sidx,
                                no, in_lap_all)
-        sol, rows, surface = self._solve_ppe(Xs, ptr, idx, no, in_lap, surface, src, dt, halo,
-                                             in_lap_all)
-        pres = np.zeros(no)
-        pres[rows] = sol
+        pres, surface = self._solve_ppe(Xs, ptr, idx, no, in_lap, surface, src, dt, halo,
+                                        in_lap_all)
         if s.clamp_negative:
             np.maximum(pres, 0.0, out=pres)
 
@@ -187,6 +206,7 @@ class Stepper:
                                       fluid, surface, dt)
         p.u, p.x, p.p, p.surface = u_new, x_new, pres, surface
         self.n_star = n_star
+        self.extra_searches += verlet.fresh_searches
         self.t += dt
         self.step_count += 1
         self._remove_escaped()
@@ -261,36 +281,50 @@ class Stepper:
         return scale * (-dt * c.n0 * div + relax)     # mixed (Tanaka & Masunaga)
 
     def _solve_ppe(self, Xs, ptr, idx, no, in_lap, surface, src, dt, halo, in_lap_all):
-        """Number the unknowns, assemble this rank's rows, solve (collective).
+        """Number the rows, assemble this rank's rows, solve (collective).
 
-        Returns the solution on the unknown rows, the row mask and the final surface
-        flags (a particle with no neighbour in the Laplacian becomes a surface particle).
+        Every owned particle in the Laplacian has a row; surface particles' rows are
+        Dirichlet rows (P = 0), so the system's size changes only when particles move
+        between ranks or leave, and the solver may keep its preconditioner.  Returns the
+        pressure of the owned particles and the final surface flags (a particle with no
+        neighbour in the Laplacian becomes a surface particle).
         """
         c, s = self.c, self.case.scheme
         diag_extra = np.full(no, s.compressibility * c.rho / dt ** 2)
+        unknown, start = self._number_unknowns(in_lap)
+        rows = unknown >= 0
         for attempt in range(2):
-            unknown, start = self._number_unknowns(in_lap & ~surface)
-            (Unk,) = self._exchange(halo, unknown)
+            Unk, Dir = self._exchange(halo, unknown, surface)
             with self.timers.phase("assembly"):
-                A = ops.ppe_rows(Xs, ptr, idx, no, Unk, in_lap_all, c.re_lap, c.kernel,
-                                 c.lap_coef, diag_extra)
-            isolated = (A[3] == 0.0) & (s.compressibility == 0.0)
+                A = ops.ppe_rows(Xs, ptr, idx, no, Unk, Dir.astype(np.bool_), in_lap_all,
+                                 c.re_lap, c.kernel, c.lap_coef, diag_extra,
+                                 c.lap_coef * c.n0_lap)
+            isolated = (A[3] == 0.0) & ~surface[rows] & (s.compressibility == 0.0)
             if not self.dist.any(isolated.any()):
                 break
             # a particle with no neighbour in the Laplacian cannot be solved for: it is a
             # splash, so it is a surface particle (P = 0)
             surface = surface.copy()
-            surface[np.flatnonzero(unknown >= 0)[isolated]] = True
-        rows = unknown >= 0
-        rhs = src[rows]
+            surface[np.flatnonzero(rows)[isolated]] = True
+        free = rows & ~surface
+        rhs = np.where(free, src, 0.0)[rows]
         if self.keep_system:
             self.last_system = dict(rows_gid=self.parts.gid[rows], start=start, ptr=A[0],
                                     cols=A[1], vals=A[2], rhs=rhs)
-        guess = self.parts.p[rows] if self.case.solver.warm_start else None
+        guess = np.where(free, self.parts.p, 0.0)[rows] if self.case.solver.warm_start else None
+        same = False
+        if self.solver.reuse > 1:
+            gids = self.parts.gid[rows]
+            same = not self.dist.any(self._rows_gid is None or len(gids) != len(self._rows_gid)
+                                     or (gids != self._rows_gid).any())
+            self._rows_gid = gids
         with self.timers.phase("solve"):
-            sol, its = self.solver.solve(int(rows.sum()), A[0], A[1], A[2], rhs, guess)
+            sol, its = self.solver.solve(int(rows.sum()), A[0], A[1], A[2], rhs, guess, same)
         self.ppe_iterations.append(its)
-        return sol, rows, surface
+        pres = np.zeros(no)
+        pres[rows] = sol
+        pres[~free] = 0.0
+        return pres, surface
 
     def _number_unknowns(self, mask):
         """Global unknown numbers: this rank's unknowns are start, start+1, ...; -1 elsewhere."""

@@ -58,24 +58,28 @@ def laplacian_vector(x, f, indptr, indices, nrows, re, kernel, coef):
 
 
 @numba.njit(cache=True)
-def ppe_rows(x, indptr, indices, nrows, unknown, in_lap, re, kernel, coef, diag_extra):
+def ppe_rows(x, indptr, indices, nrows, unknown, dirichlet, in_lap, re, kernel, coef,
+             diag_extra, dirichlet_diag):
     """Rows of A = -<lap> for the PPE unknowns among rows 0..nrows-1 (eq. 5).
 
-    ``unknown[j]`` is the global unknown number of local particle j, or -1 when its
-    pressure is fixed (surface: P = 0, or not solved for).  ``in_lap[j]`` says whether
-    j takes part in the Laplacian at all (dummy particles do not).  Row i:
-    A_ii = coef sum_j w_ij + diag_extra[i],  A_ij = -coef w_ij for unknown j; a fixed
-    neighbour (P = 0) only adds to the diagonal.  Returns the CSR (indptr, global
-    columns, values) of the unknown rows in local order, and the row count of each
-    (a row of count 1 with no neighbour term has diagonal diag_extra only).
+    ``unknown[j]`` is the global row number of local particle j, or -1 when it has no
+    row (its pressure is not solved for).  ``dirichlet[j]`` marks a row whose pressure
+    is fixed at P = 0 (surface): its row is ``dirichlet_diag`` on the diagonal alone,
+    so that the system keeps one row per particle while the flags change.
+    ``in_lap[j]`` says whether j takes part in the Laplacian at all (dummy particles do
+    not).  Row i: A_ii = coef sum_j w_ij + diag_extra[i],  A_ij = -coef w_ij for a free
+    unknown j; a neighbour at P = 0 (Dirichlet or without a row) only adds to the
+    diagonal.  Returns the CSR (indptr, global columns, values) of the rows in local
+    order and each row's sum of w_ij (0: an isolated row; 0 for Dirichlet rows).
     """
-    dim = x.shape[1]
     nnz = 0
     nrow_out = 0
     for i in range(nrows):
         if unknown[i] >= 0:
             nrow_out += 1
             nnz += 1
+            if dirichlet[i]:
+                continue
             for q in range(indptr[i], indptr[i + 1]):
                 if unknown[indices[q]] >= 0:
                     nnz += 1
@@ -91,6 +95,11 @@ def ppe_rows(x, indptr, indices, nrows, unknown, in_lap, re, kernel, coef, diag_
         dpos = k
         cols[k] = unknown[i]
         k += 1
+        if dirichlet[i]:
+            vals[dpos] = dirichlet_diag
+            r += 1
+            ptr[r] = k
+            continue
         diag = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
@@ -101,7 +110,7 @@ def ppe_rows(x, indptr, indices, nrows, unknown, in_lap, re, kernel, coef, diag_
             if w == 0.0:
                 continue
             diag += w
-            if unknown[j] >= 0:
+            if unknown[j] >= 0 and not dirichlet[j]:
                 cols[k] = unknown[j]
                 vals[k] = -coef * w
                 k += 1
@@ -109,8 +118,8 @@ def ppe_rows(x, indptr, indices, nrows, unknown, in_lap, re, kernel, coef, diag_
         diag_w[r] = diag
         r += 1
         ptr[r] = k
-    # entries were counted for every unknown neighbour; those beyond re or not in the
-    # Laplacian were skipped, so compact the arrays to what was written
+    # entries were counted for every neighbour with a row; those beyond re, at P = 0 or
+    # not in the Laplacian were skipped, so compact the arrays to what was written
     return ptr, cols[:k].copy(), vals[:k].copy(), diag_w
 
 

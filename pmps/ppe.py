@@ -15,11 +15,25 @@ import numpy as np
 
 DEFAULTS = {
     "ksp_type": "cg",
-    "pc_type": "hypre",
-    "pc_hypre_type": "boomeramg",
     "ksp_rtol": 1.0e-8,
     "ksp_max_it": 1000,
+    # used when the preconditioner is BoomerAMG: a strength threshold of 0.5 and
+    # interpolation truncation 0.3 suit the PPE's wide stencil (about 30 neighbours
+    # within re_lap): measured on the dam break, 2 ranks, PPE time per step 10.9 -> 10.7 ms
+    # at l0 = 4 mm (3.5k rows) and 49 -> 32 ms at 2 mm (13.7k rows), iterations unchanged
+    "pc_hypre_type": "boomeramg",
+    "pc_hypre_boomeramg_strong_threshold": 0.5,
+    "pc_hypre_boomeramg_truncfactor": 0.3,
+    # used when the preconditioner is block Jacobi
+    "sub_pc_type": "icc",
 }
+
+# Without a -<prefix>pc_type the preconditioner follows the system's size: below
+# SMALL_SYSTEM rows, block Jacobi with ICC(0) per rank (set-up is nearly free; CG needs
+# 30-60 iterations that grow with the size); from there, BoomerAMG (6 iterations whatever
+# the size, but its set-up dominates small systems).  Measured on the dam break, 2 ranks,
+# PPE time per step: 3.5k rows ICC 5.9 ms vs BoomerAMG 10.7 ms; 13.7k rows 37.8 vs 32.3 ms.
+SMALL_SYSTEM = 8000
 
 
 def init_petsc(argv):
@@ -33,16 +47,26 @@ class SolverError(RuntimeError):
 
 
 class PressureSolver:
-    """A KSP for the PPE rows of all ranks.  ``solve`` is collective."""
+    """A KSP for the PPE rows of all ranks.  ``solve`` is collective.
 
-    def __init__(self, comm, prefix="ppe_", options=None):
+    With ``reuse`` = k > 1 the KSP and its preconditioner (the BoomerAMG hierarchy, an
+    incomplete factorisation, ...) are kept for up to k solves while the global size
+    stays the same: each solve uses the new matrix, preconditioned by the one of up to
+    k - 1 steps before (the PPE changes little in one step).  k = 1 builds a fresh KSP
+    for every solve.
+    """
+
+    def __init__(self, comm, prefix="ppe_", options=None, reuse=1):
         from petsc4py import PETSc
         self.PETSc = PETSc
         self.comm = comm
         self.prefix = prefix
+        self.reuse = max(1, int(reuse))
         opts = PETSc.Options()
         merged = dict(DEFAULTS)
         merged.update(options or {})
+        # the size decides the preconditioner unless the user named one
+        self.auto_pc = not opts.hasName(prefix + "pc_type") and "pc_type" not in merged
         for k, v in merged.items():
             if not opts.hasName(prefix + k):
                 opts.setValue(prefix + k, _opt(v))
@@ -50,21 +74,46 @@ class PressureSolver:
                          for n in dir(PETSc.KSP.ConvergedReason) if n.isupper()}
         self.ksp = None
         self._size = None
+        self._age = 0
+        self.setups = 0            # preconditioners built
 
     def matrix(self, n_local, indptr, cols, vals):
         """The assembled distributed matrix of this rank's rows (n_local of them)."""
         PETSc = self.PETSc
         A = PETSc.Mat().createAIJ(
             size=((n_local, PETSc.DETERMINE), (n_local, PETSc.DETERMINE)),
-            csr=(indptr.astype(PETSc.IntType), cols.astype(PETSc.IntType),
-                 vals.astype(PETSc.ScalarType)),
+            csr=(indptr.astype(PETSc.IntType, copy=False), cols.astype(PETSc.IntType, copy=False),
+                 vals.astype(PETSc.ScalarType, copy=False)),
             comm=self.comm)
         A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
         A.assemble()
         return A
 
-    def solve(self, n_local, indptr, cols, vals, rhs, guess=None):
-        """Solve A p = rhs; returns (p local part, iterations).  Raises SolverError."""
+    def _ksp_for(self, A, N, same_layout):
+        """The KSP for this solve: the kept one (preconditioner reused) or a new one."""
+        PETSc = self.PETSc
+        if self.ksp is not None and same_layout and N == self._size and self._age < self.reuse:
+            self.ksp.setOperators(A)
+            self.ksp.getPC().setReusePreconditioner(True)
+            self._age += 1
+            return self.ksp
+        self.close()
+        ksp = PETSc.KSP().create(comm=self.comm)
+        ksp.setOptionsPrefix(self.prefix)
+        ksp.setOperators(A)
+        if self.auto_pc:
+            ksp.getPC().setType("bjacobi" if N < SMALL_SYSTEM else "hypre")
+        ksp.setFromOptions()
+        self.ksp, self._size, self._age = ksp, N, 1
+        self.setups += 1
+        return ksp
+
+    def solve(self, n_local, indptr, cols, vals, rhs, guess=None, same_layout=False):
+        """Solve A p = rhs; returns (p local part, iterations).  Raises SolverError.
+
+        ``same_layout``: every rank has the same rows as at the previous solve (decided
+        collectively by the caller); only then may the preconditioner be reused.
+        """
         PETSc = self.PETSc
         A = self.matrix(n_local, indptr, cols, vals)
         N = A.getSize()[0]
@@ -74,25 +123,38 @@ class PressureSolver:
         b = A.createVecLeft()
         b.array[:] = rhs
         x = A.createVecRight()
-        if guess is not None:
-            x.array[:] = guess
-        # A new matrix size every step: a fresh KSP keeps hypre's set-up honest.
-        ksp = PETSc.KSP().create(comm=self.comm)
-        ksp.setOptionsPrefix(self.prefix)
-        ksp.setOperators(A)
-        ksp.setFromOptions()
-        if guess is not None:
-            ksp.setInitialGuessNonzero(True)
-        ksp.solve(b, x)
+        try:
+            ksp = self._ksp_for(A, N, same_layout)
+            ksp.setInitialGuessNonzero(guess is not None)
+            if guess is not None:
+                x.array[:] = guess
+            ksp.solve(b, x)
+        except PETSc.Error as e:
+            # raised on every rank of the KSP's communicator (PETSc errors in KSPSolve
+            # are collective for the set-up and the iteration)
+            self.close()
+            A.destroy(); b.destroy(); x.destroy()
+            raise SolverError(f"pressure solve failed in PETSc (error code {e.ierr}) with "
+                              f"{N} unknowns; try another -{self.prefix}pc_type or "
+                              f"-{self.prefix}ksp_type") from None
         reason = ksp.getConvergedReason()
         its = ksp.getIterationNumber()
         out = x.array.copy()
-        ksp.destroy(); A.destroy(); b.destroy(); x.destroy()
+        if self.reuse == 1:
+            self.close()
+        A.destroy(); b.destroy(); x.destroy()
         if reason < 0:
+            self.close()
             raise SolverError(f"pressure solve did not converge: {self._reasons.get(reason, reason)} "
                               f"after {its} iterations ({N} unknowns); try -{self.prefix}ksp_monitor "
                               f"or another -{self.prefix}pc_type")
         return out, its
+
+    def close(self):
+        """Destroy the kept KSP (if any)."""
+        if self.ksp is not None:
+            self.ksp.destroy()
+        self.ksp, self._size, self._age = None, None, 0
 
 
 def _opt(v):

@@ -58,7 +58,7 @@ class Run:
         self.quiet = quiet or self.dist.rank != 0
         parts = initial_particles(case, self.dist)
         self.solver = PressureSolver(self.dist.comm_for_petsc(), case.solver.prefix,
-                                     case.solver.options)
+                                     case.solver.options, case.solver.reuse_preconditioner)
         self.stepper = Stepper(case, self.dist, self.solver, parts)
         self.n_initial = {KIND_NAMES[k]: self.dist.sum(int((parts.kind == k).sum()))
                           for k in KIND_NAMES}
@@ -165,7 +165,12 @@ class Run:
     def summary(self):
         st, dist = self.stepper, self.dist
         counts = {KIND_NAMES[k]: dist.sum(int((st.parts.kind == k).sum())) for k in KIND_NAMES}
-        phases = {k: dist.max(v) for k, v in sorted(st.timers.total.items())}
+        # mean over ranks (the phases then add up to at most the loop time) and the
+        # slowest rank's figure
+        names = sorted(set().union(*dist.bcast(dist.gather(list(st.timers.total)))))
+        mine = np.array([st.timers.total.get(k, 0.0) for k in names])
+        phases = dict(zip(names, (dist.sum(mine) / dist.size).tolist()))
+        phases_max = dict(zip(names, [dist.max(v) for v in mine]))
         load = dist.gather((st.parts.n, st.n_ghost))
         load = dist.bcast(load)
         its = st.ppe_iterations
@@ -184,6 +189,9 @@ class Run:
             "ppe_iterations": {"mean": float(np.mean(its)) if its else 0.0,
                                "max": int(max(its)) if its else 0, "per_step": its},
             "phase_time_s": phases,
+            "phase_time_max_s": phases_max,
+            "extra_neighbour_searches": dist.sum(st.extra_searches),
+            "preconditioner_setups": self.solver.setups,
             "load": {"owned": [a for a, _ in load], "ghosts": [b for _, b in load],
                      "imbalance": max(a for a, _ in load) / max(1e-300, np.mean([a for a, _ in load]))},
             "lattice": {"n0": st.c.n0, "n0_lap": st.c.n0_lap, "lambda": st.c.lam},

@@ -281,6 +281,37 @@ def test_neighbour_lists_perfect_lattice_counts():
     assert ptr[c3 + 1] - ptr[c3] == 6 + 12 + 8 + 6   # 1, sqrt2, sqrt3, 2 (sqrt5 > 2.1)
 
 
+def test_filter_lists_match_fresh_search(x2):
+    # lists filtered from candidates (found with a larger radius at other positions)
+    # equal a fresh search at the new positions, as sets per row, for both radii
+    rng = np.random.default_rng(11)
+    skin = 0.5 * L0
+    cand = nlist(x2, 45, RE_LAP + skin)
+    moved = x2 + rng.uniform(-0.17, 0.17, x2.shape) * L0    # |move| < 0.25 l0 = skin/2
+    (p, i), (p2, i2) = neighbours.filter_lists(moved, 45, cand, RE_LAP, RE_N)
+    assert csr_rows(p, i) == neighbours_np(moved, 45, RE_LAP)
+    assert csr_rows(p2, i2) == neighbours_np(moved, 45, RE_N)
+
+
+def test_verlet_lists_fall_back_to_a_search_beyond_the_skin(x2):
+    origin = x2.min(axis=0) - 1.0
+    v = neighbours.VerletLists(x2, 45, RE_LAP, RE_N, 0.5 * L0, origin)
+    assert csr_rows(*v.inner_at_start) == neighbours_np(x2, 45, RE_N)
+    small = x2 + 0.1 * L0                   # 2 * 0.14 l0 + margin 0.1 l0 < skin: filtered
+    (p, i), (p2, i2) = v.at(small, margin=0.1 * L0)
+    assert v.fresh_searches == 0
+    # a superset within radius + margin, holding every pair within the radius
+    got = csr_rows(p, i)
+    want = neighbours_np(small, 45, RE_LAP)
+    wide = neighbours_np(small, 45, RE_LAP + 0.1 * L0)
+    assert all(w <= g <= ww for g, w, ww in zip(got, want, wide))
+    rng = np.random.default_rng(3)
+    far = x2 + rng.uniform(-0.5, 0.5, x2.shape) * L0         # some move > skin/2
+    (p, i), _ = v.at(far)
+    assert v.fresh_searches == 1
+    assert csr_rows(p, i) == neighbours_np(far, 45, RE_LAP)
+
+
 # ---------------------------------------------------------------------------
 # operators.number_density
 # ---------------------------------------------------------------------------
@@ -369,6 +400,10 @@ def ppe_setup(x, seed):
     return unknown, fixed, rng
 
 
+def NO_DIRICHLET(n):
+    return np.zeros(n, dtype=np.bool_)
+
+
 def csr_to_dense(x, unknown, nrows, ptr, cols, vals):
     nu = int(unknown.max()) + 1
     A = np.zeros((nu, nu))
@@ -390,8 +425,8 @@ def test_ppe_rows_symmetric_and_dominant(x2, kernel):
     coef = 4.0 / (lam * n0_lap)
     diag_extra = rng.uniform(0.0, 10.0, n)
     ptr, idx = nlist(x2, n, RE_LAP)
-    ptr_a, cols, vals, diag_w = operators.ppe_rows(x2, ptr, idx, n, unknown, in_lap, RE_LAP,
-                                                   kernel, coef, diag_extra)
+    ptr_a, cols, vals, diag_w = operators.ppe_rows(x2, ptr, idx, n, unknown, NO_DIRICHLET(n),
+                                                   in_lap, RE_LAP, kernel, coef, diag_extra, 1.0)
     A, rows_i = csr_to_dense(x2, unknown, n, ptr_a, cols, vals)
     want, sums = ppe_dense_np(x2, n, unknown, in_lap, RE_LAP, kernel, coef, diag_extra)
     scale = np.abs(want).max()
@@ -430,8 +465,9 @@ def test_ppe_rows_ghosts_dummies_and_fixed(x2, kernel):
     unknown[~fixed] = rng.permutation(int((~fixed).sum()))
     diag_extra = np.zeros(n)
     ptr, idx = nlist(x2, nrows, RE_LAP)
-    ptr_a, cols, vals, diag_w = operators.ppe_rows(x2, ptr, idx, nrows, unknown, in_lap, RE_LAP,
-                                                   kernel, 2.0e3, diag_extra)
+    ptr_a, cols, vals, diag_w = operators.ppe_rows(x2, ptr, idx, nrows, unknown,
+                                                   NO_DIRICHLET(n), in_lap, RE_LAP, kernel,
+                                                   2.0e3, diag_extra, 1.0)
     A, rows_i = csr_to_dense(x2, unknown, nrows, ptr_a, cols, vals)
     want, sums = ppe_dense_np(x2, nrows, unknown, in_lap, RE_LAP, kernel, 2.0e3, diag_extra)
     np.testing.assert_allclose(A, want, rtol=1e-12, atol=1e-13 * np.abs(want).max())
@@ -447,10 +483,42 @@ def test_ppe_rows_isolated_row():
     x = np.array([[0.0, 0.0], [1.0, 1.0]])
     unknown = np.array([0, 1])
     ptr, idx = nlist(x, 2, RE_LAP)
-    p, c, v, dw = operators.ppe_rows(x, ptr, idx, 2, unknown, np.ones(2, np.bool_), RE_LAP,
-                                     0, 5.0, np.array([3.0, 4.0]))
+    p, c, v, dw = operators.ppe_rows(x, ptr, idx, 2, unknown, NO_DIRICHLET(2),
+                                     np.ones(2, np.bool_), RE_LAP, 0, 5.0, np.array([3.0, 4.0]), 1.0)
     assert p.tolist() == [0, 1, 2] and c.tolist() == [0, 1]
     assert v.tolist() == [3.0, 4.0] and dw.tolist() == [0.0, 0.0]
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_ppe_rows_dirichlet_rows_equal_fixed_unknowns(x2, kernel):
+    # Dirichlet rows (identity times dirichlet_diag) keep one row per particle; on the
+    # free rows the system equals the one with those particles left out (unknown -1)
+    n, nrows = len(x2), 50
+    rng = np.random.default_rng(6)
+    in_lap = np.ones(n, dtype=np.bool_)
+    dirichlet = rng.random(n) < 0.2
+    unknown = rng.permutation(n).astype(np.int64)
+    diag_extra = rng.uniform(0.0, 5.0, n)
+    ptr, idx = nlist(x2, nrows, RE_LAP)
+    pa, ca, va, dwa = operators.ppe_rows(x2, ptr, idx, nrows, unknown, dirichlet, in_lap,
+                                         RE_LAP, kernel, 2.0e3, diag_extra, 7.5)
+    A, rows_i = csr_to_dense(x2, unknown, nrows, pa, ca, va)
+    free = np.full(n, -1, dtype=np.int64)
+    free[~dirichlet] = unknown[~dirichlet]
+    pb, cb, vb, dwb = operators.ppe_rows(x2, ptr, idx, nrows, free, NO_DIRICHLET(n), in_lap,
+                                         RE_LAP, kernel, 2.0e3, diag_extra, 7.5)
+    B = np.zeros_like(A)
+    rows_b = np.flatnonzero(free[:nrows] >= 0)
+    for r, i in enumerate(rows_b):
+        B[free[i], cb[pb[r]:pb[r + 1]]] += vb[pb[r]:pb[r + 1]]
+    np.testing.assert_array_equal(A[np.ix_(free[rows_b], free[rows_b])],
+                                  B[np.ix_(free[rows_b], free[rows_b])])
+    for r, i in enumerate(rows_i):
+        if dirichlet[i]:
+            assert ca[pa[r]:pa[r + 1]].tolist() == [unknown[i]] and va[pa[r]] == 7.5
+            assert dwa[r] == 0.0
+        else:     # no free row couples to a Dirichlet column
+            assert not set(ca[pa[r]:pa[r + 1]].tolist()) & set(unknown[dirichlet].tolist())
 
 
 # ---------------------------------------------------------------------------

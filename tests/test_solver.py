@@ -14,15 +14,16 @@ from helpers import small_tank
 def _stepper(raw, comm):
     case = from_dict(raw)
     dist = Distributor(comm, axis=case.parallel.axis)
-    return Stepper(case, dist, PressureSolver(comm, case.solver.prefix, case.solver.options),
-                   initial_particles(case, dist))
+    solver = PressureSolver(comm, case.solver.prefix, case.solver.options,
+                            case.solver.reuse_preconditioner)
+    return Stepper(case, dist, solver, initial_particles(case, dist))
 
 
 def test_amg_iterations_nearly_flat_when_l0_halves(comm):
     its = {}
     for l0 in (0.01, 0.005, 0.0025):
         raw = small_tank(l0=l0, width=0.6, depth=0.3)
-        raw["solver"] = {"prefix": "amg_"}
+        raw["solver"] = {"prefix": "amg_", "options": {"pc_type": "hypre"}}
         st = _stepper(raw, comm)
         for _ in range(5):
             st.step()
@@ -43,3 +44,44 @@ def test_solver_failure_is_an_error_with_its_reason(comm):
     with pytest.raises(SolverError, match="DIVERGED_MAX_IT"):
         for _ in range(3):
             st.step()
+
+
+def test_petsc_error_in_setup_is_a_solver_error(comm):
+    # a PETSc error raised while setting up the preconditioner (here: no such
+    # factorisation package) becomes one SolverError, not a traceback through PETSc
+    raw = small_tank()
+    raw["solver"] = {"prefix": "bad_", "options": {"pc_type": "lu",
+                                                    "pc_factor_mat_solver_type": "nosuchpackage"}}
+    st = _stepper(raw, comm)
+    with pytest.raises(SolverError, match="failed in PETSc"):
+        st.step()
+
+
+@pytest.mark.parametrize("width, want", [(0.2, "bjacobi"), (1.2, "hypre")])
+def test_default_preconditioner_follows_the_size(comm, width, want):
+    # without a pc_type: block Jacobi/ICC below SMALL_SYSTEM rows, BoomerAMG from there
+    from pmps.ppe import SMALL_SYSTEM
+    raw = small_tank(l0=0.005, width=width, depth=0.3)
+    raw["solver"] = {"prefix": f"auto{want}_", "reuse_preconditioner": 2}
+    st = _stepper(raw, comm)
+    st.step()
+    rows = st.dist.sum(int((st.parts.kind != 2).sum()))
+    assert (rows < SMALL_SYSTEM) == (want == "bjacobi"), rows
+    assert st.solver.ksp.getPC().getType() == want
+
+
+def test_reused_preconditioner_gives_the_same_pressure(comm):
+    # reusing the preconditioner changes the iterations, not the converged solution
+    runs = {}
+    for k in (1, 4):
+        raw = small_tank(l0=0.01)
+        raw["solver"] = {"prefix": f"reuse{k}_", "reuse_preconditioner": k,
+                         "options": {"pc_type": "hypre", "ksp_rtol": 1e-12}}
+        st = _stepper(raw, comm)
+        for _ in range(6):
+            st.step()
+        runs[k] = (st.parts.gid.copy(), st.parts.p.copy(), st.solver.setups)
+    assert runs[1][2] == 6 and runs[4][2] == 2
+    assert (runs[1][0] == runs[4][0]).all()
+    scale = np.abs(runs[1][1]).max()
+    assert np.abs(runs[1][1] - runs[4][1]).max() < 1e-6 * scale

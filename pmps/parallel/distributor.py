@@ -91,12 +91,18 @@ class Distributor:
         cuts = np.interp(targets, cum, edges)
         self.cuts = np.concatenate([[-np.inf], cuts, [np.inf]])
 
-    def _alltoallv(self, rows_per_rank, width):
-        """Exchange lists of (k, width) float64 blocks, one per destination rank."""
+    def _alltoallv(self, rows_per_rank, width, recv_rows=None):
+        """Exchange lists of (k, width) float64 blocks, one per destination rank.
+
+        ``recv_rows``: the rows that will arrive from each rank, when known (a fixed halo
+        pattern); otherwise the counts are exchanged first."""
         send = np.concatenate(rows_per_rank).ravel() if rows_per_rank else np.zeros(0)
         scount = np.array([b.size for b in rows_per_rank], dtype=np.int64)
-        rcount = np.empty(self.size, dtype=np.int64)
-        self.comm.Alltoall(scount, rcount)
+        if recv_rows is None:
+            rcount = np.empty(self.size, dtype=np.int64)
+            self.comm.Alltoall(scount, rcount)
+        else:
+            rcount = recv_rows * width
         sdisp = np.concatenate([[0], np.cumsum(scount)[:-1]])
         rdisp = np.concatenate([[0], np.cumsum(rcount)[:-1]])
         recv = np.empty(int(rcount.sum()), dtype=np.float64)
@@ -150,6 +156,7 @@ class Halo:
         self.sends = sends
         self.n_send = int(sum(len(s) for s in sends))
         self.n_ghost = None  # known after the first update
+        self._recv_rows = None
 
     def update(self, *arrays):
         """Ghost values of each owned array (N_owned, ...) -> list of (N_ghost, ...) arrays."""
@@ -160,7 +167,10 @@ class Halo:
         cols = [np.asarray(a, dtype=np.float64).reshape(len(a), -1) for a in arrays]
         packed = np.hstack(cols) if cols else np.zeros((0, 0))
         width = packed.shape[1]
-        recv, _ = self.dist._alltoallv([packed[s] for s in self.sends], width)
+        recv, rows = self.dist._alltoallv([packed[s] for s in self.sends], width,
+                                          self._recv_rows if width else None)
+        if width:
+            self._recv_rows = rows   # the pattern is fixed: later updates skip the counts
         self.n_ghost = len(recv)
         out, k = [], 0
         for a, c in zip(arrays, cols):
