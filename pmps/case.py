@@ -564,22 +564,23 @@ def _build(raw: dict, source_file=None) -> Case:
         time["max_speed"] = 100.0 * math.sqrt(g * size)
     output = _section("output", raw, dim)
     probes = _section("probes", raw, dim)
-    names = set()
+    names = set()     # probes.csv columns: probe and monitor names, unique, no commas
+
+    def column_name(where, name):
+        if name in names or name == "time" or "," in name:
+            raise CaseError(f"{where}.name: expected a name unique among probes and monitors, "
+                            f"without commas (not 'time'), got {name!r}")
+        names.add(name)
+
     for i, p in enumerate(probes):
-        if p["name"] in names or p["name"] == "time" or "," in p["name"]:
-            raise CaseError(f"probes[{i}].name: expected a unique name without commas "
-                            f"(not 'time'), got {p['name']!r}")
-        names.add(p["name"])
+        column_name(f"probes[{i}]", p["name"])
         if p["radius"] is None:
             p["radius"] = scheme["re_n"]
         if not _inside(p["position"], domain):
             raise CaseError(f"probes[{i}].position: {list(p['position'])} is outside the domain")
     monitors = _section("monitors", raw, dim)
     for i, m in enumerate(monitors):
-        if m["name"] in names or m["name"] == "time" or "," in m["name"]:
-            raise CaseError(f"monitors[{i}].name: expected a name unique among probes and "
-                            f"monitors, without commas (not 'time'), got {m['name']!r}")
-        names.add(m["name"])
+        column_name(f"monitors[{i}]", m["name"])
         if m["band_axis"] is None:
             m["band_axis"] = dim - 1 if m["axis"] == 0 else 0
         for k in ("axis", "band_axis"):

@@ -103,7 +103,9 @@ class Stepper:
         # (within the halo's margin)
         self.list_margin = 0.1 * case.l0
         self.skin = min(self.halo_margin, (2.0 * case.time.courant + 0.3) * case.l0)
-        self._rows_gid = None      # particle of each PPE row at the last solve
+        # True when particles changed rank or left since the last PPE solve (decided
+        # collectively by migrate and the removal), so the solver must rebuild
+        self.layout_changed = True
         self.extra_searches = 0    # steps where a particle outran the skin (second search)
         self.keep_system = False   # tests: keep the last assembled PPE (by global ids)
         self.last_system = None
@@ -139,7 +141,9 @@ class Stepper:
             every = case.parallel.rebalance_every
             if dist.size > 1 and every and self.step_count % every == 0:
                 dist.rebalance(self.parts.x)
-            self.parts = dist.migrate(self.parts)
+            moved_ranks = dist.migrate(self.parts)
+            self.layout_changed |= moved_ranks is not self.parts
+            self.parts = moved_ranks
             halo = dist.halo(self.parts.x, c.re_max + self.halo_margin)
         p = self.parts
         no = p.n
@@ -296,7 +300,7 @@ class Stepper:
         for attempt in range(2):
             Unk, Dir = self._exchange(halo, unknown, surface)
             with self.timers.phase("assembly"):
-                A = ops.ppe_rows(Xs, ptr, idx, no, Unk, Dir.astype(np.bool_), in_lap_all,
+                A = ops.ppe_rows(Xs, ptr, idx, no, Unk, Dir, in_lap_all,
                                  c.re_lap, c.kernel, c.lap_coef, diag_extra,
                                  c.lap_coef * c.n0_lap)
             isolated = (A[3] == 0.0) & ~surface[rows] & (s.compressibility == 0.0)
@@ -312,14 +316,10 @@ class Stepper:
             self.last_system = dict(rows_gid=self.parts.gid[rows], start=start, ptr=A[0],
                                     cols=A[1], vals=A[2], rhs=rhs)
         guess = np.where(free, self.parts.p, 0.0)[rows] if self.case.solver.warm_start else None
-        same = False
-        if self.solver.reuse > 1:
-            gids = self.parts.gid[rows]
-            same = not self.dist.any(self._rows_gid is None or len(gids) != len(self._rows_gid)
-                                     or (gids != self._rows_gid).any())
-            self._rows_gid = gids
         with self.timers.phase("solve"):
-            sol, its = self.solver.solve(int(rows.sum()), A[0], A[1], A[2], rhs, guess, same)
+            sol, its = self.solver.solve(int(rows.sum()), A[0], A[1], A[2], rhs, guess,
+                                         same_layout=not self.layout_changed)
+        self.layout_changed = False
         self.ppe_iterations.append(its)
         pres = np.zeros(no)
         pres[rows] = sol
@@ -346,6 +346,7 @@ class Stepper:
                 self.escaped += [e for part in seen for e in part][:20 - len(self.escaped)]
             self.parts = p.select(~bad)
             self.n_star = self.n_star[~bad]
+            self.layout_changed = True
 
     def _next_dt(self):
         case, c = self.case, self.c

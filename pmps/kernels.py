@@ -15,6 +15,16 @@ KERNELS = {"mps": MPS, "wendland": WENDLAND}
 
 
 @numba.njit(cache=True, inline="always")
+def dist2(x, i, j):
+    """|x_j - x_i|^2."""
+    r2 = 0.0
+    for a in range(x.shape[1]):
+        d = x[j, a] - x[i, a]
+        r2 += d * d
+    return r2
+
+
+@numba.njit(cache=True, inline="always")
 def weight(r, re, kernel):
     """w(r) for one distance r [m] and radius re [m]; 0 for r >= re.
 

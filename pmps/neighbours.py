@@ -8,6 +8,8 @@ import itertools
 import numba
 import numpy as np
 
+from .kernels import dist2
+
 
 def _stencil(dim):
     return np.array(list(itertools.product((-1, 0, 1), repeat=dim)), dtype=np.int64)
@@ -87,10 +89,7 @@ def _search(x, nrows, c, cmin, shape, stencil, radius, inner):
                 continue
             for q in range(start[k], start[k + 1]):
                 j = order[q]
-                r2 = 0.0
-                for a in range(dim):
-                    d = x[j, a] - x[i, a]
-                    r2 += d * d
+                r2 = dist2(x, i, j)
                 # branch-free: write, then advance when inside (2x faster than an if)
                 tmp[m] = j
                 m += (r2 < r2max) & (j != i)
@@ -112,7 +111,6 @@ def _filter(x, nrows, indptr, indices, radius, inner):
     positions x (candidate order kept)."""
     r2max = radius * radius
     r2in = inner * inner
-    dim = x.shape[1]
     counts = np.zeros(nrows + 1, dtype=np.int64)
     counts2 = np.zeros(nrows + 1, dtype=np.int64)
     tmp = np.empty(indptr[nrows], dtype=np.int64)
@@ -122,10 +120,7 @@ def _filter(x, nrows, indptr, indices, radius, inner):
     for i in range(nrows):
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
-            r2 = 0.0
-            for a in range(dim):
-                d = x[j, a] - x[i, a]
-                r2 += d * d
+            r2 = dist2(x, i, j)
             tmp[m] = j                # branch-free, as in _search
             m += r2 < r2max
             tmp2[m2] = j

@@ -10,17 +10,7 @@ tests/test_operators.py.
 import numba
 import numpy as np
 
-from .kernels import weight
-
-
-@numba.njit(cache=True, inline="always")
-def dist2(x, i, j):
-    """|x_j - x_i|^2."""
-    r2 = 0.0
-    for a in range(x.shape[1]):
-        d = x[j, a] - x[i, a]
-        r2 += d * d
-    return r2
+from .kernels import dist2, weight
 
 
 @numba.njit(cache=True)

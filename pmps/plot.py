@@ -27,6 +27,16 @@ def _plt():
     return plt
 
 
+def _save(fig, out, name):
+    """Lay out, write out/name as PNG, close; returns the path."""
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    path = os.path.join(out, name)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def run_label(run_dir):
     c = load_case(run_dir)
     return f"{os.path.basename(os.path.normpath(run_dir))} ({c['scheme']['preset']}, l0 = {c['l0'] * 1000:g} mm)"
@@ -53,11 +63,7 @@ def plot_histories(runs, out):
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
     axes[-1, 0].set_xlabel("time [s]")
-    fig.tight_layout()
-    path = os.path.join(out, "probes.png")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return _save(fig, out, "probes.png")
 
 
 def _units(case):
@@ -93,11 +99,7 @@ def plot_references(runs, out, g=9.81):
         ax.set_title(f"{m['name']}: a = {m['scale']} m")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-        fig.tight_layout()
-        path = os.path.join(out, f"{m['name']}.png")
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(_save(fig, out, f"{m['name']}.png"))
     return paths
 
 
@@ -124,11 +126,7 @@ def plot_snapshots(run_dir, out, times, vmax=None):
         ax.set_title(f"{run_label(run_dir)}, t = {f['time']:.3f} s")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
-        fig.tight_layout()
-        path = os.path.join(out, f"snapshot_{name}_t{f['time']:.2f}.png")
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(_save(fig, out, f"snapshot_{name}_t{f['time']:.2f}.png"))
     return paths
 
 

@@ -3,7 +3,8 @@
 Each rank hands in the CSR rows of its own unknowns (global column numbers); they form
 one distributed AIJ matrix, solved by a KSP whose options live under a prefix
 (``ppe_`` by default).  Defaults are put into the PETSc options database only where the
-user has not given that option, so the command line always wins (Firedrake style):
+user has not given that option, so the command line always wins (Firedrake style); the
+preconditioner follows the system's size unless a pc_type is given (``SMALL_SYSTEM``):
 
     mpirun -n 2 python -m pmps case.yaml -ppe_ksp_type gmres -ppe_pc_type gamg -ppe_ksp_monitor
 """
@@ -50,8 +51,8 @@ class PressureSolver:
     """A KSP for the PPE rows of all ranks.  ``solve`` is collective.
 
     With ``reuse`` = k > 1 the KSP and its preconditioner (the BoomerAMG hierarchy, an
-    incomplete factorisation, ...) are kept for up to k solves while the global size
-    stays the same: each solve uses the new matrix, preconditioned by the one of up to
+    incomplete factorisation, ...) are kept for up to k solves while the caller says the
+    rows are those of the previous solve (``same_layout``): each solve uses the new matrix, preconditioned by the one of up to
     k - 1 steps before (the PPE changes little in one step).  k = 1 builds a fresh KSP
     for every solve.
     """
@@ -73,7 +74,6 @@ class PressureSolver:
         self._reasons = {getattr(PETSc.KSP.ConvergedReason, n): n
                          for n in dir(PETSc.KSP.ConvergedReason) if n.isupper()}
         self.ksp = None
-        self._size = None
         self._age = 0
         self.setups = 0            # preconditioners built
 
@@ -92,7 +92,7 @@ class PressureSolver:
     def _ksp_for(self, A, N, same_layout):
         """The KSP for this solve: the kept one (preconditioner reused) or a new one."""
         PETSc = self.PETSc
-        if self.ksp is not None and same_layout and N == self._size and self._age < self.reuse:
+        if self.ksp is not None and same_layout and self._age < self.reuse:
             self.ksp.setOperators(A)
             self.ksp.getPC().setReusePreconditioner(True)
             self._age += 1
@@ -104,7 +104,7 @@ class PressureSolver:
         if self.auto_pc:
             ksp.getPC().setType("bjacobi" if N < SMALL_SYSTEM else "hypre")
         ksp.setFromOptions()
-        self.ksp, self._size, self._age = ksp, N, 1
+        self.ksp, self._age = ksp, 1
         self.setups += 1
         return ksp
 
@@ -154,7 +154,7 @@ class PressureSolver:
         """Destroy the kept KSP (if any)."""
         if self.ksp is not None:
             self.ksp.destroy()
-        self.ksp, self._size, self._age = None, None, 0
+        self.ksp, self._age = None, 0
 
 
 def _opt(v):

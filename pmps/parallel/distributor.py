@@ -113,7 +113,8 @@ class Distributor:
     def migrate(self, parts: Particles) -> Particles:
         """Send every particle to the rank that owns its position; returns the new owned set.
 
-        Particles keep their order (stay first, arrivals after, by source rank).
+        Particles keep their order (stay first, arrivals after, by source rank).  When no
+        particle changes rank (decided over all ranks) the same object is returned.
         """
         if self.size == 1:
             return parts
