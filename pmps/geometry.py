@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -102,16 +103,37 @@ def points_along(line: Polyline, l0: float) -> np.ndarray:
 
 
 def distance_to_segments(x: np.ndarray, a: np.ndarray, b: np.ndarray):
-    """Distance of each point (N, 2) to the nearest segment, and that segment's index."""
-    best = np.full(len(x), np.inf)
-    arg = np.zeros(len(x), dtype=np.int64)
-    for k in range(len(a)):
-        t = b[k] - a[k]
-        s = np.clip(((x - a[k]) @ t) / float(t @ t), 0.0, 1.0)
-        d = np.linalg.norm(x - (a[k] + s[:, None] * t), axis=1)
-        better = d < best
-        best[better] = d[better]
-        arg[better] = k
+    """Distance of each point (N, 2) to the nearest segment a[k]-b[k], and that segment's
+    index (the first of equals)."""
+    return _distance_to_segments(np.ascontiguousarray(x, dtype=np.float64),
+                                 np.ascontiguousarray(a, dtype=np.float64),
+                                 np.ascontiguousarray(b, dtype=np.float64))
+
+
+@numba.njit(cache=True)
+def _distance_to_segments(x, a, b):
+    # one pass over the points (the wall check runs every step: numpy's temporaries per
+    # segment cost 0.5 ms a step at 1.5k particles)
+    n, dim = x.shape
+    best = np.full(n, np.inf)
+    arg = np.zeros(n, dtype=np.int64)
+    for k in range(a.shape[0]):
+        tt = 0.0
+        for c in range(dim):
+            tt += (b[k, c] - a[k, c]) ** 2
+        for i in range(n):
+            s = 0.0
+            for c in range(dim):
+                s += (x[i, c] - a[k, c]) * (b[k, c] - a[k, c])
+            s = min(max(s / tt, 0.0), 1.0)
+            d2 = 0.0
+            for c in range(dim):
+                e = x[i, c] - (a[k, c] + s * (b[k, c] - a[k, c]))
+                d2 += e * e
+            d = np.sqrt(d2)
+            if d < best[i]:
+                best[i] = d
+                arg[i] = k
     return best, arg
 
 

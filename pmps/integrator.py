@@ -17,7 +17,7 @@ import numpy as np
 from . import operators as ops
 from .case import Case
 from .kernels import KERNELS, lattice_constants
-from .neighbours import VerletLists, max_displacement
+from .neighbours import VerletLists, cell_order, max_displacement
 from .particles import DUMMY, FLUID, Particles
 
 
@@ -95,14 +95,14 @@ class Stepper:
         self.left_domain = 0
         self.n_ghost = 0
         self.escaped = []          # (time, id, position, velocity) of the first that left (rank 0)
-        self.halo_margin = 1.0 * case.l0
+        # Verlet skin of the step's single neighbour search: a step moves a particle by at
+        # most about courant * l0, a pair closes in by twice that, plus list_margin; the
+        # halo reaches that far beyond re_max (at least l0)
+        self.skin = (2.0 * case.time.courant + 0.3) * case.l0
+        self.halo_margin = max(1.0 * case.l0, self.skin)
         # lists at r* hold pairs up to list_margin beyond the radii: the collision pass
         # moves particles by dt |du| (a few hundredths of l0), so they need no new filter.
-        # Verlet skin of the step's single neighbour search: a step moves a particle by at
-        # most about courant * l0, a pair closes in by twice that, plus list_margin
-        # (within the halo's margin)
         self.list_margin = 0.1 * case.l0
-        self.skin = min(self.halo_margin, (2.0 * case.time.courant + 0.3) * case.l0)
         # True when particles changed rank or left since the last PPE solve (decided
         # collectively by migrate and the removal), so the solver must rebuild
         self.layout_changed = True
@@ -110,6 +110,7 @@ class Stepper:
         self.keep_system = False   # tests: keep the last assembled PPE (by global ids)
         self.last_system = None
         self.n_star = np.zeros(parts.n)
+        self.work = np.zeros(0)    # 1 + neighbour candidates of each owned particle (last step)
         self.wall_beta = np.array([w.beta for w in case.walls] or [0.5])
 
     # -- helpers -----------------------------------------------------------
@@ -139,11 +140,22 @@ class Stepper:
         # 0. ownership: re-cut the slabs now and then, move particles to their owners
         with self.timers.phase("exchange"):
             every = case.parallel.rebalance_every
-            if dist.size > 1 and every and self.step_count % every == 0:
-                dist.rebalance(self.parts.x)
+            if dist.size > 1 and every and (self.step_count % every == 0 or self.step_count == 1):
+                # balance the work: a particle costs in proportion to its neighbour
+                # candidates (search, operators and PPE row all loop over them); by count
+                # the rank holding the empty upper walls idles (measured below)
+                dist.rebalance(self.parts.x, self.work if len(self.work) == self.parts.n else None)
             moved_ranks = dist.migrate(self.parts)
             self.layout_changed |= moved_ranks is not self.parts
             self.parts = moved_ranks
+            if self.layout_changed or (every and self.step_count % every == 0):
+                # owned particles in cell order (whenever the rows are renumbered anyway, and
+                # now and then on one rank): sorted neighbour lists, PPE rows that PETSc
+                # inserts without shifting (measured: matrix creation 1.6 -> 1.1 ms at 1.7k
+                # rows), memory walked forwards
+                self.parts = self.parts.select(cell_order(self.parts.x, c.origin,
+                                                          c.re_max + self.skin))
+                self.layout_changed = True
             halo = dist.halo(self.parts.x, c.re_max + self.halo_margin)
         p = self.parts
         no = p.n
@@ -156,6 +168,7 @@ class Stepper:
         # pairs beyond their radius), its inner list for re_n
         verlet = self._candidates(X, no)
         (ptr, idx), (sptr, sidx) = verlet.candidates, verlet.inner_at_start
+        self.work = 1.0 + np.diff(ptr)
 
         # 1. start-of-step number density n^t (only the sources that use it)
         need_nt = s.source in ("step", "step+relax", "mixed")
@@ -346,6 +359,7 @@ class Stepper:
                 self.escaped += [e for part in seen for e in part][:20 - len(self.escaped)]
             self.parts = p.select(~bad)
             self.n_star = self.n_star[~bad]
+            self.work = self.work[~bad]
             self.layout_changed = True
 
     def _next_dt(self):

@@ -30,15 +30,17 @@ def weight(r, re, kernel):
 
     The mps kernel is singular at r = 0: coincident particles get 0 there (they carry
     no direction either); the Wendland kernel is 1 at r = 0.
+
+    Branch-free in r (max instead of a test on r >= re: a list mixes pairs inside and
+    outside re at random, and the mispredicted branch cost half the time of the
+    operators; measured 2.5 -> 1.2 ms for n_i over 200k pairs); exactly 0 from r = re on.
     """
-    if r >= re:
-        return 0.0
     if kernel == MPS:
         if r <= 0.0:
             return 0.0
-        return re / r - 1.0
+        return max(re / r - 1.0, 0.0)
     q = r / re
-    a = 1.0 - q
+    a = max(1.0 - q, 0.0)
     return a * a * a * a * (1.0 + 4.0 * q)
 
 

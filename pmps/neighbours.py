@@ -174,6 +174,15 @@ class VerletLists:
         return neighbour_lists(x, self.nrows, r, self.origin, inner=r_in)
 
 
+def cell_order(x, origin, cell):
+    """The permutation that orders the points x (N, d) by the cell grid of
+    :func:`neighbour_lists` (cells of size ``cell`` [m] from ``origin``, first axis most
+    significant; stable inside a cell).  For points in this order the neighbour lists come
+    out in ascending index order, and every operator walks memory forwards."""
+    c = np.floor((np.asarray(x) - np.asarray(origin)) / float(cell)).astype(np.int64)
+    return np.lexsort(c.T[::-1]) if len(c) else np.zeros(0, dtype=np.int64)
+
+
 def max_displacement(x, x0):
     """Largest |x - x0| over the rows [m] (0 for no rows)."""
     return float(np.sqrt(((x - x0) ** 2).sum(axis=1).max())) if len(x) else 0.0

@@ -38,10 +38,9 @@ def laplacian_vector(x, f, indptr, indices, nrows, re, kernel, coef):
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
             r2 = dist2(x, i, j)
-            w = weight(np.sqrt(r2), re, kernel)
-            if w != 0.0:
-                for b in range(m):
-                    out[i, b] += w * (f[j, b] - f[i, b])
+            w = weight(np.sqrt(r2), re, kernel)     # 0 beyond re: no branch needed
+            for b in range(m):
+                out[i, b] += w * (f[j, b] - f[i, b])
         for b in range(m):
             out[i, b] *= coef
     return out
@@ -60,7 +59,11 @@ def ppe_rows(x, indptr, indices, nrows, unknown, dirichlet, in_lap, re, kernel, 
     not).  Row i: A_ii = coef sum_j w_ij + diag_extra[i],  A_ij = -coef w_ij for a free
     unknown j; a neighbour at P = 0 (Dirichlet or without a row) only adds to the
     diagonal.  Returns the CSR (indptr, global columns, values) of the rows in local
-    order and each row's sum of w_ij (0: an isolated row; 0 for Dirichlet rows).
+    order and each row's sum of w_ij (0: an isolated row; 0 for Dirichlet rows).  A row's
+    columns follow its neighbour list, the diagonal placed before the first owned
+    neighbour (j < nrows) numbered above it: for cell-ordered particles
+    (:func:`pmps.neighbours.cell_order`) the owned and the ghost columns then each ascend,
+    which PETSc inserts without shifting.
     """
     nnz = 0
     nrow_out = 0
@@ -82,14 +85,14 @@ def ppe_rows(x, indptr, indices, nrows, unknown, dirichlet, in_lap, re, kernel, 
     for i in range(nrows):
         if unknown[i] < 0:
             continue
-        dpos = k
-        cols[k] = unknown[i]
-        k += 1
         if dirichlet[i]:
-            vals[dpos] = dirichlet_diag
+            cols[k] = unknown[i]
+            vals[k] = dirichlet_diag
+            k += 1
             r += 1
             ptr[r] = k
             continue
+        dpos = -1
         diag = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
@@ -101,9 +104,16 @@ def ppe_rows(x, indptr, indices, nrows, unknown, dirichlet, in_lap, re, kernel, 
                 continue
             diag += w
             if unknown[j] >= 0 and not dirichlet[j]:
+                if dpos < 0 and j < nrows and unknown[j] > unknown[i]:
+                    dpos = k      # the diagonal in order among the owned columns
+                    k += 1
                 cols[k] = unknown[j]
                 vals[k] = -coef * w
                 k += 1
+        if dpos < 0:
+            dpos = k
+            k += 1
+        cols[dpos] = unknown[i]
         vals[dpos] = coef * diag + diag_extra[i]
         diag_w[r] = diag
         r += 1
@@ -139,10 +149,9 @@ def gradient_original(x, p, indptr, indices, nrows, use, re, kernel, n0, rows):
             if not use[j]:
                 continue
             r2 = dist2(x, i, j)
+            # w = 0 beyond re; a coincident pair (r2 = 0) has r_ij = 0: both add exact zeros
             w = weight(np.sqrt(r2), re, kernel)
-            if w == 0.0 or r2 == 0.0:
-                continue
-            s = (p[j] - pmin) / r2 * w
+            s = (p[j] - pmin) / (r2 if r2 > 0.0 else 1.0) * w
             for a in range(dim):
                 g[i, a] += s * (x[j, a] - x[i, a])
         for a in range(dim):
@@ -243,8 +252,7 @@ def divergence(x, u, indptr, indices, nrows, use, re, kernel, n0):
                 r2 += d * d
                 dot += (u[j, a] - u[i, a]) * d
             w = weight(np.sqrt(r2), re, kernel)
-            if w != 0.0 and r2 > 0.0:
-                s += dot / r2 * w
+            s += dot / (r2 if r2 > 0.0 else 1.0) * w     # exact zeros beyond re or at r = 0
         out[i] = s * dim / n0
     return out
 
@@ -266,10 +274,8 @@ def gradient_cmps(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, pmin)
             if not use[j]:
                 continue
             r2 = dist2(x, i, j)
-            w = weight(np.sqrt(r2), re, kernel)
-            if w == 0.0 or r2 == 0.0:
-                continue
-            s = (p[i] + p[j] - pmin[i] - pmin[j]) / r2 * w
+            w = weight(np.sqrt(r2), re, kernel)     # exact zeros beyond re or at r = 0
+            s = (p[i] + p[j] - pmin[i] - pmin[j]) / (r2 if r2 > 0.0 else 1.0) * w
             for a in range(dim):
                 g[i, a] += s * (x[j, a] - x[i, a])
         for a in range(dim):
@@ -308,10 +314,9 @@ def smoothing(x, u, indptr, indices, nrows, use, re, kernel, n0, rows):
             if not use[j]:
                 continue
             r2 = dist2(x, i, j)
-            w = weight(np.sqrt(r2), re, kernel)
-            if w != 0.0:
-                for a in range(dim):
-                    out[i, a] += (u[j, a] - u[i, a]) * w
+            w = weight(np.sqrt(r2), re, kernel)     # 0 beyond re
+            for a in range(dim):
+                out[i, a] += (u[j, a] - u[i, a]) * w
         for a in range(dim):
             out[i, a] /= n0
     return out

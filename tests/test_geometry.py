@@ -275,3 +275,17 @@ def test_fluid_block_not_a_whole_number_of_l0_is_filled_from_its_lower_corner():
     thin = tank(OPEN_RECT, fluid=[{"lower": [0.0, 0.0], "upper": [0.2, 0.005]}])
     with pytest.raises(CaseError, match=r"^fluid\[0\]: block side"):
         generate(from_dict(thin))
+
+
+def test_distance_to_segments_matches_brute_force():
+    """The numba kernel against a dense numpy twin: sampled points along each segment."""
+    rng = np.random.default_rng(3)
+    a = rng.uniform(-1, 1, (4, 2))
+    b = rng.uniform(-1, 1, (4, 2))
+    x = rng.uniform(-1.5, 1.5, (300, 2))
+    d, k = geometry.distance_to_segments(x, a, b)
+    s = np.linspace(0.0, 1.0, 20001)
+    pts = a[:, None, :] + s[None, :, None] * (b - a)[:, None, :]          # (4, 20001, 2)
+    dd = np.linalg.norm(x[:, None, None, :] - pts[None], axis=-1).min(axis=2)  # (300, 4)
+    np.testing.assert_allclose(d, dd.min(axis=1), atol=1e-4)
+    np.testing.assert_array_equal(k, dd.argmin(axis=1))

@@ -2,7 +2,7 @@
 
 Rank r owns the particles whose coordinate along ``axis`` lies in [cuts[r], cuts[r+1]);
 the outer cuts are -inf and +inf.  The cuts are re-placed at the quantiles of the
-particle distribution (:meth:`Distributor.rebalance`), so ranks hold equal counts.
+particle distribution (:meth:`Distributor.rebalance`), so ranks hold equal work (or counts).
 All communication is Alltoallv over packed float64 buffers, so a rank may exchange
 with any other (thin slabs, uneven splits), not only with its neighbours.
 """
@@ -72,8 +72,9 @@ class Distributor:
             return np.zeros(len(x), dtype=np.int64)
         return np.searchsorted(self.cuts[1:-1], x[:, self.axis], side="right").astype(np.int64)
 
-    def rebalance(self, x, bins=4096):
-        """Place the cuts so that every rank owns about the same number of the points x.
+    def rebalance(self, x, weight=None, bins=4096):
+        """Place the cuts so that every rank owns about the same total ``weight`` of the
+        points x (the same number of them without weights).
 
         x are this rank's owned positions; the split comes from a global histogram.
         """
@@ -85,7 +86,7 @@ class Distributor:
         if not np.isfinite(lo) or hi <= lo:
             return
         edges = np.linspace(lo, hi, bins + 1)
-        hist = self.sum(np.histogram(c, bins=edges)[0].astype(np.int64))
+        hist = self.sum(np.histogram(c, bins=edges, weights=weight)[0].astype(np.float64))
         cum = np.concatenate([[0], np.cumsum(hist)])
         targets = cum[-1] * np.arange(1, self.size) / self.size
         cuts = np.interp(targets, cum, edges)
@@ -96,8 +97,15 @@ class Distributor:
 
         ``recv_rows``: the rows that will arrive from each rank, when known (a fixed halo
         pattern); otherwise the counts are exchanged first."""
-        send = np.concatenate(rows_per_rank).ravel() if rows_per_rank else np.zeros(0)
-        scount = np.array([b.size for b in rows_per_rank], dtype=np.int64)
+        send = np.concatenate(rows_per_rank) if rows_per_rank else np.zeros((0, width))
+        rows = np.array([len(b) for b in rows_per_rank], dtype=np.int64)
+        return self._alltoallv_packed(send, rows, width, recv_rows)
+
+    def _alltoallv_packed(self, send, send_rows, width, recv_rows=None):
+        """The same exchange with the blocks already packed in destination order
+        (``send`` (sum send_rows, width), ``send_rows`` per destination rank)."""
+        send = np.ascontiguousarray(send, dtype=np.float64).ravel()
+        scount = send_rows * width
         if recv_rows is None:
             rcount = np.empty(self.size, dtype=np.int64)
             self.comm.Alltoall(scount, rcount)
@@ -106,7 +114,7 @@ class Distributor:
         sdisp = np.concatenate([[0], np.cumsum(scount)[:-1]])
         rdisp = np.concatenate([[0], np.cumsum(rcount)[:-1]])
         recv = np.empty(int(rcount.sum()), dtype=np.float64)
-        self.comm.Alltoallv([np.ascontiguousarray(send, dtype=np.float64), (scount, sdisp), MPI.DOUBLE],
+        self.comm.Alltoallv([send, (scount, sdisp), MPI.DOUBLE],
                             [recv, (rcount, rdisp), MPI.DOUBLE])
         return recv.reshape(-1, width), rcount // max(width, 1)
 
@@ -157,6 +165,10 @@ class Halo:
         self.sends = sends
         self.n_send = int(sum(len(s) for s in sends))
         self.n_ghost = None  # known after the first update
+        # the pattern is fixed: one gather index, and the row counts both ways (the
+        # received ones known after the first update)
+        self._send_idx = np.concatenate(sends) if sends else np.zeros(0, dtype=np.int64)
+        self._send_rows = np.array([len(s) for s in sends], dtype=np.int64)
         self._recv_rows = None
 
     def update(self, *arrays):
@@ -165,17 +177,21 @@ class Halo:
             out = [np.zeros((0,) + a.shape[1:], dtype=a.dtype) for a in arrays]
             self.n_ghost = 0
             return out
-        cols = [np.asarray(a, dtype=np.float64).reshape(len(a), -1) for a in arrays]
-        packed = np.hstack(cols) if cols else np.zeros((0, 0))
-        width = packed.shape[1]
-        recv, rows = self.dist._alltoallv([packed[s] for s in self.sends], width,
-                                          self._recv_rows if width else None)
+        widths = [int(np.prod(a.shape[1:], dtype=np.int64)) for a in arrays]
+        width = sum(widths)
+        packed = np.empty((len(self._send_idx), width))
+        k = 0
+        for a, m in zip(arrays, widths):
+            packed[:, k:k + m] = np.asarray(a).reshape(len(a), m)[self._send_idx]
+            k += m
+        recv, rows = self.dist._alltoallv_packed(packed, self._send_rows, width,
+                                                 self._recv_rows if width else None)
         if width:
-            self._recv_rows = rows   # the pattern is fixed: later updates skip the counts
+            self._recv_rows = rows
         self.n_ghost = len(recv)
         out, k = [], 0
-        for a, c in zip(arrays, cols):
-            m = c.shape[1]
-            out.append(recv[:, k:k + m].reshape((len(recv),) + a.shape[1:]).astype(a.dtype))
+        for a, m in zip(arrays, widths):
+            block = recv[:, k:k + m].reshape((len(recv),) + a.shape[1:])
+            out.append(block.astype(a.dtype) if a.dtype != np.float64 else block)
             k += m
         return out
