@@ -40,13 +40,12 @@ scheme:
   collision: true
 time:
   end: 2.5
-  # Courant 0.4 (not 0.2): measured, improved scheme, front RMS error to 0.38 s at 4 mm
-  # 0.148 a (0.2) / 0.150 a (0.3) / 0.150 a (0.4) on 2 ranks with probe B high-pass RMS
-  # 0.156 / 0.098 / 0.073 rho g 2a and 1123 / 777 / 587 steps; at 8 mm to 1 s front 0.087 /
-  # 0.094 a, B 0.062 / 0.055.  Both resolutions and the original scheme run to 2.5 s at
-  # 0.4 with no particle lost and no wall crossing (the B noise falls because the
-  # relaxed source gamma (n^t - n0) / dt^2 is softer at the larger step).
-  courant: 0.4
+  # time.courant is left to the preset: 0.4 for the improved scheme (measured, 4 mm to
+  # 0.38 s on 2 ranks, Courant 0.2 / 0.3 / 0.4: front RMS error 0.148 / 0.150 / 0.150 a,
+  # probe B high-pass RMS 0.156 / 0.098 / 0.073 rho g 2a, 1123 / 777 / 587 steps; 8 and 4 mm
+  # run to 2.5 s at 0.4 with no particle lost and no wall crossing; the B noise falls
+  # because the relaxed source gamma (n^t - n0) / dt^2 is softer at the larger step), 0.2
+  # for the original (at 0.4 one 8 mm run in nine blew up at t = 0.74 s).
   dt_max: 1.0e-3
 output:
   interval: 0.05

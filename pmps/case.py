@@ -118,7 +118,7 @@ SCHEMA = {
         {
             "preset": Key(("choice", ("improved", "original")), "improved",
                           "Where the keys below left out take their values: improved (the "
-                          "paper's scheme, section 'Scheme presets' of README) or original "
+                          "paper's scheme, section 'Schemes' of README) or original "
                           "(Koshizuka & Oka 1996 with its safeguards)."),
             "kernel": Key(("choice", ("mps", "wendland")), None,
                           "Weight function: mps, w = re/r - 1 (Koshizuka & Oka), or "
@@ -184,7 +184,9 @@ SCHEMA = {
     "time": Section(
         {
             "end": Key("float+", REQUIRED, "End time of the run [s]."),
-            "courant": Key("float+", 0.2, "Courant number C: dt <= C l0 / max|u|."),
+            "courant": Key("float+", None, "Courant number C: dt <= C l0 / max|u|; default "
+                           "from scheme.preset: 0.4 improved, 0.2 original (section "
+                           "'Schemes' of README)."),
             "dt_max": Key("float+", 1.0e-3, "Largest time step [s]."),
             "dt_min": Key("float+", 1.0e-7, "Smallest time step [s]; a run that needs less "
                           "stops with an error (it is blowing up)."),
@@ -264,7 +266,9 @@ SCHEMA = {
     "parallel": Section(
         {
             "axis": Key("int0+", None, "Axis along which ranks own slabs; default: the "
-                        "longest axis of the domain."),
+                        "longest axis of the domain across gravity (water settles into a "
+                        "layer under gravity, and cuts across the layer keep the halo "
+                        "thin); the longest axis when there is no gravity."),
             "rebalance_every": Key("int0+", 50, "Steps between re-cutting the slabs so each "
                                    "rank holds the same number of particles; 0 = never."),
         },
@@ -338,6 +342,15 @@ PRESETS = {
                      relaxation=1.0, surface_rule="two_radius", regularisation="xsph",
                      clamp_negative=False, collision=False),
 }
+
+
+# Default Courant number of each preset (measured on the dam break, 2 ranks): the improved
+# scheme loses nothing from 0.2 to 0.4 (4 mm to 0.38 s: front RMS 0.148 / 0.150 a, probe B
+# noise 0.156 / 0.073, half the steps; 8 and 4 mm run to 2.5 s with nothing lost); the
+# original is marginal at 0.4 (8 mm to 1 s: 1 of 9 runs that differ only by rounding blew
+# up at t = 0.74 s, a pair closing to 0.33 l0 in one step, past the collision model) and
+# ran at 0.2 in all four runs tried.
+PRESET_COURANT = {"improved": 0.4, "original": 0.2}
 
 
 @dataclass(frozen=True)
@@ -556,6 +569,8 @@ def _build(raw: dict, source_file=None) -> Case:
     if scheme["wall_model"] == "single_layer":
         scheme["dummy_rows"] = 0
     time = _section("time", raw, dim)
+    if time["courant"] is None:
+        time["courant"] = PRESET_COURANT[scheme["preset"]]
     if time["dt_min"] > time["dt_max"]:
         raise CaseError("time.dt_min: expected no more than time.dt_max")
     if time["max_speed"] is None:
@@ -596,8 +611,12 @@ def _build(raw: dict, source_file=None) -> Case:
     solver = _section("solver", raw, dim)
     par = _section("parallel", raw, dim)
     if par["axis"] is None:
+        # measured, 4 mm dam break (domain 0.68 x 1.65 m) on 2 ranks: slabs along x 13.3
+        # ms/step (34 PPE its), along y, the longest axis, 15.3 ms (38 its, 3x the ghosts)
         ext = [u - l for l, u in zip(domain["lower"], domain["upper"])]
-        par["axis"] = int(max(range(dim), key=lambda a: ext[a]))
+        g = [abs(c) for c in physics["gravity"]]
+        across = [a for a in range(dim) if g[a] == 0.0] if max(g) > 0 else []
+        par["axis"] = int(max(across or range(dim), key=lambda a: ext[a]))
     if par["axis"] >= dim:
         raise CaseError(f"parallel.axis: expected an axis below {dim}, got {par['axis']}")
     for i, b in enumerate(fluid):

@@ -22,6 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 _VENV_PY = ROOT / ".venv" / "bin" / "python"
 PYTHON = str(_VENV_PY) if _VENV_PY.exists() else sys.executable
 HYDROSTATIC = ROOT / "cases" / "hydrostatic.yaml"
+DAM_BREAK = ROOT / "cases" / "dam_break.yaml"
 
 BASE = {
     "name": "small_tank",
@@ -262,7 +263,11 @@ def test_defaults_are_filled():
     assert case.scheme.dummy_rows == 3                   # re_lap 4.0, dummy_rows not in the file
     assert case.dim == 2
     assert case.probes[0].radius == 2.1                  # default: re_n
-    assert case.parallel.axis == 0                       # longest axis: 0.72 m against 0.56 m
+    assert case.parallel.axis == 0                       # across gravity (and the longest)
+    tall = load(DAM_BREAK)                                # domain 0.68 m wide, 1.65 m tall
+    assert tall.parallel.axis == 0                        # across gravity, not the longest
+    assert load(DAM_BREAK, ["physics.gravity=[0.0, 0.0]"]).parallel.axis == 1   # longest
+    assert load(DAM_BREAK, ["physics.gravity=[-9.81, 0.0]"]).parallel.axis == 1
     assert case.solver.prefix == "ppe_" and case.solver.options == {}
     assert case.time.max_speed == pytest.approx(100 * math.sqrt(9.81 * 0.72))
     raw = base()
