@@ -201,13 +201,14 @@ class Stepper:
 
         # 3-4. number density at r*, boundary conditions, PPE unknowns
         with self.timers.phase("operators"):
-            n_star = ops.number_density(Xs, sptr, sidx, no, c.re_n, c.kernel)
-            surface = self._surface(Xs, ptr, idx, sptr, sidx, no, n_star, K)
+            # n* (re_n), n*(re_lap) and the Laplacian's pair weights in one pass
+            n_star, n_lap, w_lap = ops.densities(Xs, ptr, idx, no, c.re_n, c.re_lap, c.kernel)
+            surface = self._surface(Xs, sptr, sidx, no, n_star, n_lap, K)
         in_lap = p.kind != DUMMY
         with self.timers.phase("operators"):
             src = self._source(n_star, n_t if need_nt else None, fluid, dt, Xs, Us, sptr, sidx,
                                no, in_lap_all)
-        pres, surface = self._solve_ppe(Xs, ptr, idx, no, in_lap, surface, src, dt, halo,
+        pres, surface = self._solve_ppe(w_lap, ptr, idx, no, in_lap, surface, src, dt, halo,
                                         in_lap_all)
         if s.clamp_negative:
             np.maximum(pres, 0.0, out=pres)
@@ -262,14 +263,13 @@ class Stepper:
                 return -s.shifting_coefficient * c.l0 ** 2 * grad_c
         return 0.0
 
-    def _surface(self, Xs, ptr, idx, sptr, sidx, no, n_star, K):
+    def _surface(self, Xs, sptr, sidx, no, n_star, n_lap, K):
         """Dirichlet (P = 0) flags of the owned rows (method.md section 4)."""
         c, s, p = self.c, self.case.scheme, self.parts
         rule = s.surface_rule
         if rule == "single":
             surf = n_star < s.surface_beta * c.n0
         else:
-            n_lap = ops.number_density(Xs, ptr, idx, no, c.re_lap, c.kernel)
             if rule == "two_radius":
                 surf = (n_star < s.surface_beta * c.n0) & (n_lap < s.surface_beta2 * c.n0_lap)
             else:
@@ -297,7 +297,7 @@ class Stepper:
         div = ops.divergence(Xs, Us, ptr, idx, no, use, c.re_n, c.kernel, c.n0)
         return scale * (-dt * c.n0 * div + relax)     # mixed (Tanaka & Masunaga)
 
-    def _solve_ppe(self, Xs, ptr, idx, no, in_lap, surface, src, dt, halo, in_lap_all):
+    def _solve_ppe(self, w_lap, ptr, idx, no, in_lap, surface, src, dt, halo, in_lap_all):
         """Number the rows, assemble this rank's rows, solve (collective).
 
         Every owned particle in the Laplacian has a row; surface particles' rows are
@@ -313,9 +313,8 @@ class Stepper:
         for attempt in range(2):
             Unk, Dir = self._exchange(halo, unknown, surface)
             with self.timers.phase("assembly"):
-                A = ops.ppe_rows(Xs, ptr, idx, no, Unk, Dir, in_lap_all,
-                                 c.re_lap, c.kernel, c.lap_coef, diag_extra,
-                                 c.lap_coef * c.n0_lap)
+                A = ops.ppe_rows(w_lap, ptr, idx, no, Unk, Dir, in_lap_all, c.lap_coef,
+                                 diag_extra, c.lap_coef * c.n0_lap)
             isolated = (A[3] == 0.0) & ~surface[rows] & (s.compressibility == 0.0)
             if not self.dist.any(isolated.any()):
                 break

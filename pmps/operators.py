@@ -29,6 +29,28 @@ def number_density(x, indptr, indices, nrows, re, kernel):
 
 
 @numba.njit(cache=True)
+def densities(x, indptr, indices, nrows, re_n, re_lap, kernel):
+    """n_i with radius re_n and with re_lap (eq. 7), and every pair's w(|r_ij|, re_lap)
+    (aligned with ``indices``), in one pass over a list that holds every neighbour within
+    both radii: returns (n, n_lap, w_pair)."""
+    n = np.zeros(nrows)
+    n_lap = np.zeros(nrows)
+    w_pair = np.empty(indptr[nrows])
+    for i in range(nrows):
+        s = 0.0
+        s_lap = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            r = np.sqrt(dist2(x, i, indices[q]))
+            w = weight(r, re_lap, kernel)
+            w_pair[q] = w
+            s_lap += w
+            s += weight(r, re_n, kernel)
+        n[i] = s
+        n_lap[i] = s_lap
+    return n, n_lap, w_pair
+
+
+@numba.njit(cache=True)
 def laplacian_vector(x, f, indptr, indices, nrows, re, kernel, coef):
     """<lap f>_i = coef sum_j (f_j - f_i) w_ij  (eq. 5, coef = 2d/(lambda n0_lap)); f is (N, m)."""
     dim = x.shape[1]
@@ -47,9 +69,12 @@ def laplacian_vector(x, f, indptr, indices, nrows, re, kernel, coef):
 
 
 @numba.njit(cache=True)
-def ppe_rows(x, indptr, indices, nrows, unknown, dirichlet, in_lap, re, kernel, coef,
+def ppe_rows(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, coef,
              diag_extra, dirichlet_diag):
     """Rows of A = -<lap> for the PPE unknowns among rows 0..nrows-1 (eq. 5).
+
+    ``w_pair[q]`` is the Laplacian's weight w(|r_ij|, re_lap) of the pair (i, indices[q])
+    (from :func:`densities`, which the surface rule needs first anyway).
 
     ``unknown[j]`` is the global row number of local particle j, or -1 when it has no
     row (its pressure is not solved for).  ``dirichlet[j]`` marks a row whose pressure
@@ -96,11 +121,8 @@ def ppe_rows(x, indptr, indices, nrows, unknown, dirichlet, in_lap, re, kernel, 
         diag = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
-            if not in_lap[j]:
-                continue
-            r2 = dist2(x, i, j)
-            w = weight(np.sqrt(r2), re, kernel)
-            if w == 0.0:
+            w = w_pair[q]
+            if w == 0.0 or not in_lap[j]:
                 continue
             diag += w
             if unknown[j] >= 0 and not dirichlet[j]:

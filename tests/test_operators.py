@@ -336,6 +336,21 @@ def test_number_density_3d_matches_twin(x3, kernel):
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
+def test_densities_match_number_density_and_weights(x2, kernel):
+    """One pass: n (re_n), n (re_lap) and each pair's w at re_lap, against the twins."""
+    nrows = 45
+    ptr, idx = nlist(x2, nrows, 1.2 * RE_LAP)      # a list longer than both radii
+    n, n_lap, w = operators.densities(x2, ptr, idx, nrows, RE_N, RE_LAP, kernel)
+    np.testing.assert_allclose(n, number_density_np(x2, nrows, RE_N, kernel), rtol=1e-12)
+    np.testing.assert_allclose(n_lap, number_density_np(x2, nrows, RE_LAP, kernel), rtol=1e-12)
+    rows = np.repeat(np.arange(nrows), np.diff(ptr))
+    r = np.linalg.norm(x2[idx] - x2[rows], axis=1)
+    want = np.array([kernels.weight(v, RE_LAP, kernel) for v in r])
+    np.testing.assert_allclose(w, want, rtol=1e-14)
+    assert (want > 0).any() and (want == 0).any()   # pairs on both sides of re_lap
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("dim", [2, 3])
 def test_number_density_perfect_lattice_is_n0(kernel, dim):
     x, c = perfect_lattice(dim, 3, (0.05,) * dim)
@@ -400,6 +415,14 @@ def ppe_setup(x, seed):
     return unknown, fixed, rng
 
 
+def ppe_rows_at(x, ptr, idx, nrows, unknown, dirichlet, in_lap, re, kernel, coef, diag_extra,
+                dirichlet_diag):
+    """operators.ppe_rows with the pair weights at positions x (as the stepper has them)."""
+    _, _, w = operators.densities(x, ptr, idx, nrows, min(re, RE_N), re, kernel)
+    return operators.ppe_rows(w, ptr, idx, nrows, unknown, dirichlet, in_lap, coef, diag_extra,
+                              dirichlet_diag)
+
+
 def NO_DIRICHLET(n):
     return np.zeros(n, dtype=np.bool_)
 
@@ -425,7 +448,7 @@ def test_ppe_rows_symmetric_and_dominant(x2, kernel):
     coef = 4.0 / (lam * n0_lap)
     diag_extra = rng.uniform(0.0, 10.0, n)
     ptr, idx = nlist(x2, n, RE_LAP)
-    ptr_a, cols, vals, diag_w = operators.ppe_rows(x2, ptr, idx, n, unknown, NO_DIRICHLET(n),
+    ptr_a, cols, vals, diag_w = ppe_rows_at(x2, ptr, idx, n, unknown, NO_DIRICHLET(n),
                                                    in_lap, RE_LAP, kernel, coef, diag_extra, 1.0)
     A, rows_i = csr_to_dense(x2, unknown, n, ptr_a, cols, vals)
     want, sums = ppe_dense_np(x2, n, unknown, in_lap, RE_LAP, kernel, coef, diag_extra)
@@ -465,7 +488,7 @@ def test_ppe_rows_ghosts_dummies_and_fixed(x2, kernel):
     unknown[~fixed] = rng.permutation(int((~fixed).sum()))
     diag_extra = np.zeros(n)
     ptr, idx = nlist(x2, nrows, RE_LAP)
-    ptr_a, cols, vals, diag_w = operators.ppe_rows(x2, ptr, idx, nrows, unknown,
+    ptr_a, cols, vals, diag_w = ppe_rows_at(x2, ptr, idx, nrows, unknown,
                                                    NO_DIRICHLET(n), in_lap, RE_LAP, kernel,
                                                    2.0e3, diag_extra, 1.0)
     A, rows_i = csr_to_dense(x2, unknown, nrows, ptr_a, cols, vals)
@@ -483,7 +506,7 @@ def test_ppe_rows_isolated_row():
     x = np.array([[0.0, 0.0], [1.0, 1.0]])
     unknown = np.array([0, 1])
     ptr, idx = nlist(x, 2, RE_LAP)
-    p, c, v, dw = operators.ppe_rows(x, ptr, idx, 2, unknown, NO_DIRICHLET(2),
+    p, c, v, dw = ppe_rows_at(x, ptr, idx, 2, unknown, NO_DIRICHLET(2),
                                      np.ones(2, np.bool_), RE_LAP, 0, 5.0, np.array([3.0, 4.0]), 1.0)
     assert p.tolist() == [0, 1, 2] and c.tolist() == [0, 1]
     assert v.tolist() == [3.0, 4.0] and dw.tolist() == [0.0, 0.0]
@@ -500,12 +523,12 @@ def test_ppe_rows_dirichlet_rows_equal_fixed_unknowns(x2, kernel):
     unknown = rng.permutation(n).astype(np.int64)
     diag_extra = rng.uniform(0.0, 5.0, n)
     ptr, idx = nlist(x2, nrows, RE_LAP)
-    pa, ca, va, dwa = operators.ppe_rows(x2, ptr, idx, nrows, unknown, dirichlet, in_lap,
+    pa, ca, va, dwa = ppe_rows_at(x2, ptr, idx, nrows, unknown, dirichlet, in_lap,
                                          RE_LAP, kernel, 2.0e3, diag_extra, 7.5)
     A, rows_i = csr_to_dense(x2, unknown, nrows, pa, ca, va)
     free = np.full(n, -1, dtype=np.int64)
     free[~dirichlet] = unknown[~dirichlet]
-    pb, cb, vb, dwb = operators.ppe_rows(x2, ptr, idx, nrows, free, NO_DIRICHLET(n), in_lap,
+    pb, cb, vb, dwb = ppe_rows_at(x2, ptr, idx, nrows, free, NO_DIRICHLET(n), in_lap,
                                          RE_LAP, kernel, 2.0e3, diag_extra, 7.5)
     B = np.zeros_like(A)
     rows_b = np.flatnonzero(free[:nrows] >= 0)
