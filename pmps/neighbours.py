@@ -11,11 +11,13 @@ import numpy as np
 from .kernels import dist2
 
 
-def _stencil(dim):
-    return np.array(list(itertools.product((-1, 0, 1), repeat=dim)), dtype=np.int64)
+def _half_stencil(dim):
+    """The neighbour-cell offsets after (0, ..., 0) in lexicographic order: half of them."""
+    return np.array([s for s in itertools.product((-1, 0, 1), repeat=dim) if s > (0,) * dim],
+                    dtype=np.int64)
 
 
-_STENCILS = {2: _stencil(2), 3: _stencil(3)}
+_STENCILS = {2: _half_stencil(2), 3: _half_stencil(3)}
 
 
 @numba.njit(cache=True)
@@ -29,9 +31,16 @@ def _bin(x, origin, cell):
 
 
 @numba.njit(cache=True)
-def _search(x, nrows, c, cmin, shape, stencil, radius, inner):
+def _search(x, nrows, c, cmin, shape, half, radius, inner):
     """CSR neighbours of rows 0..nrows-1 among all points of x (j != i, |x_j - x_i| < radius),
-    and in the same sweep the sub-list of those closer than ``inner``."""
+    and in the same sweep the sub-list of those closer than ``inner``.
+
+    Each pair of points is measured once (the own cell, then the forward ``half`` of the
+    stencil) and entered in both rows; rows of points beyond nrows (ghosts) are not
+    kept, and ghost-ghost pairs not measured.  A row lists its neighbours in the order of
+    the cell sort (cell, then index inside the cell), as a sweep of the full stencil from
+    each row would: ascending indices for points in :func:`cell_order`.
+    """
     n, dim = x.shape
     ncell = 1
     for a in range(dim):
@@ -53,55 +62,85 @@ def _search(x, nrows, c, cmin, shape, stencil, radius, inner):
     for i in range(n):
         order[fill[lin[i]]] = i
         fill[lin[i]] += 1
+    # linear offsets of the forward half stencil (the grid has an empty border cell on
+    # every side, so an offset from an occupied cell never wraps into another row)
+    nh = half.shape[0]
+    off = np.empty(nh, dtype=np.int64)
+    for s in range(nh):
+        k = 0
+        for a in range(dim):
+            k = k * shape[a] + half[s, a]
+        off[s] = k
+    # room: every pair checked, twice (one entry per direction)
+    room = 0
+    for k in range(ncell):
+        m = start[k + 1] - start[k]
+        if m == 0:
+            continue
+        tot = m * (m - 1) // 2
+        for s in range(nh):
+            kk = k + off[s]
+            if 0 <= kk < ncell:
+                tot += m * (start[kk + 1] - start[kk])
+        room += tot
+    rows = np.empty(2 * room, dtype=np.int64)
+    cols = np.empty(2 * room, dtype=np.int64)
+    flag = np.empty(2 * room, dtype=np.bool_)
     r2max = radius * radius
-    nst = stencil.shape[0]
-    cc = np.empty(dim, dtype=np.int64)
-    cells = np.empty((nrows, nst), dtype=np.int64)   # stencil cells of each row, -1 outside
-    cap = np.zeros(nrows + 1, dtype=np.int64)
-    for i in range(nrows):
-        for s in range(nst):
-            inside = True
-            k = 0
-            for a in range(dim):
-                cc[a] = c[i, a] - cmin[a] + stencil[s, a]
-                if cc[a] < 0 or cc[a] >= shape[a]:
-                    inside = False
-                k = k * shape[a] + cc[a]
-            if inside:
-                cells[i, s] = k
-                cap[i + 1] += start[k + 1] - start[k]
-            else:
-                cells[i, s] = -1
-    for i in range(nrows):
-        cap[i + 1] += cap[i]
-    # one distance sweep into room for every candidate, then compact
     r2in = inner * inner
-    tmp = np.empty(cap[nrows], dtype=np.int64)
-    tmp2 = np.empty(cap[nrows], dtype=np.int64)
+    e = 0
+    # one sweep: each directed entry (row, col, inner?) written, kept when inside (branch-free)
+    for k in range(ncell):
+        for p in range(start[k], start[k + 1]):
+            i = order[p]
+            gi = i >= nrows
+            # later particles of the same cell, then the forward cells
+            for q in range(p + 1, start[k + 1]):
+                j = order[q]
+                if gi and j >= nrows:
+                    continue
+                r2 = dist2(x, i, j)
+                rows[e] = i; cols[e] = j; rows[e + 1] = j; cols[e + 1] = i
+                f = r2 < r2in
+                flag[e] = f; flag[e + 1] = f
+                e += 2 * (r2 < r2max)
+            for s in range(nh):
+                kk = k + off[s]
+                if kk < 0 or kk >= ncell:
+                    continue
+                for q in range(start[kk], start[kk + 1]):
+                    j = order[q]
+                    if gi and j >= nrows:
+                        continue
+                    r2 = dist2(x, i, j)
+                    rows[e] = i; cols[e] = j; rows[e + 1] = j; cols[e + 1] = i
+                    f = r2 < r2in
+                    flag[e] = f; flag[e + 1] = f
+                    e += 2 * (r2 < r2max)
+    # stable counting sort of the entries by row: a row gets its partners found before
+    # it in the sweep, then those found from it, both in sweep order
     counts = np.zeros(nrows + 1, dtype=np.int64)
     counts2 = np.zeros(nrows + 1, dtype=np.int64)
+    for t in range(e):
+        rw = rows[t]
+        if rw < nrows:
+            counts[rw + 1] += 1
+            counts2[rw + 1] += flag[t]
     for i in range(nrows):
-        m = cap[i]
-        m2 = cap[i]
-        for s in range(nst):
-            k = cells[i, s]
-            if k < 0:
-                continue
-            for q in range(start[k], start[k + 1]):
-                j = order[q]
-                r2 = dist2(x, i, j)
-                # branch-free: write, then advance when inside (2x faster than an if)
-                tmp[m] = j
-                m += (r2 < r2max) & (j != i)
-                tmp2[m2] = j
-                m2 += (r2 < r2in) & (j != i)
-        counts[i + 1] = counts[i] + (m - cap[i])
-        counts2[i + 1] = counts2[i] + (m2 - cap[i])
+        counts[i + 1] += counts[i]
+        counts2[i + 1] += counts2[i]
     indices = np.empty(counts[nrows], dtype=np.int64)
     indices2 = np.empty(counts2[nrows], dtype=np.int64)
-    for i in range(nrows):
-        indices[counts[i]:counts[i + 1]] = tmp[cap[i]:cap[i] + counts[i + 1] - counts[i]]
-        indices2[counts2[i]:counts2[i + 1]] = tmp2[cap[i]:cap[i] + counts2[i + 1] - counts2[i]]
+    f1 = counts[:-1].copy()
+    f2 = counts2[:-1].copy()
+    for t in range(e):
+        rw = rows[t]
+        if rw < nrows:
+            indices[f1[rw]] = cols[t]
+            f1[rw] += 1
+            if flag[t]:
+                indices2[f2[rw]] = cols[t]
+                f2[rw] += 1
     return counts, indices, counts2, indices2
 
 

@@ -256,6 +256,19 @@ def test_neighbour_lists_rows_and_origin(x2):
     assert any(j >= 40 for s in want for j in s)   # ghosts do appear as neighbours
 
 
+@pytest.mark.parametrize("dim", [2, 3])
+def test_neighbour_lists_ascend_for_cell_ordered_points(x2, x3, dim):
+    """Points in cell_order (the stepper keeps its owned particles so): every row, of the
+    list and of its inner part, lists ascending indices (what PETSc inserts fastest)."""
+    x = x2 if dim == 2 else x3
+    origin = x.min(axis=0) - 0.3 * L0
+    xs = x[neighbours.cell_order(x, origin, RE_LAP)]
+    (ptr, idx), (ptr2, idx2) = neighbours.neighbour_lists(xs, 40, RE_LAP, origin, inner=RE_N)
+    for p, i in ((ptr, idx), (ptr2, idx2)):
+        assert all((np.diff(i[p[r]:p[r + 1]]) > 0).all() for r in range(40))
+    assert csr_rows(ptr, idx) == neighbours_np(xs, 40, RE_LAP)
+
+
 def test_neighbour_lists_3d_match_twin(x3):
     ptr, idx = nlist(x3, len(x3), RE_N)
     assert csr_rows(ptr, idx) == neighbours_np(x3, len(x3), RE_N)
