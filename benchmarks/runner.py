@@ -1032,13 +1032,15 @@ def sec_scaling(b):
         ld = r.summary.get("load") or {}
         rows.append([n, r.status_cell(), f(r.particles(), "d"), f(r.steps if r.ok else None, "d"),
                      r.wall_cell(), f(sp, ".2f"), f(sp / n * 100 if sp else None, ".0f"),
-                     ld.get("owned", "—"), ld.get("ghosts", "—"), f(ld.get("imbalance"), ".3f")])
+                     ld.get("owned", "—"), ld.get("ghosts", "—"), f(ld.get("imbalance"), ".3f"),
+                     f(ld.get("work_imbalance"), ".3f")])
     txt = [
         "## Scaling\n",
         f"### Strong scaling: still tank at l0 = {mm(S['scaling_l0'])} mm, "
         f"{S['scaling_end']:g} s\n",
         table(["ranks", "status", "particles", "steps", "wall [s]", "speed-up",
-               "efficiency [%]", "owned per rank", "ghosts per rank", "imbalance"], rows),
+               "efficiency [%]", "owned per rank", "ghosts per rank", "imbalance",
+               "work imbalance"], rows),
     ]
     # uneven splits: 1-4 ranks on the 10 mm tank
     split = {}
@@ -1061,7 +1063,7 @@ def sec_scaling(b):
                      ", ".join(f"{k} {v}" for k, v in fin.items()) or "—",
                      "yes" if (r.ok and conserved) else "**no**",
                      ld.get("owned", "—"), ld.get("ghosts", "—"), f(ld.get("imbalance"), ".3f"),
-                     f(dm, ".2e")])
+                     f(ld.get("work_imbalance"), ".3f"), f(dm, ".2e")])
     txt += [
         f"### Uneven splits: still tank at 10 mm, {S['split_end']:g} s, 1–4 ranks\n",
         "3 and 4 ranks run with `--oversubscribe` on this 2-core machine: a correctness "
@@ -1069,9 +1071,10 @@ def sec_scaling(b):
         "left the domain, and the same counts as on 1 rank. Δ probe mean = probe A mean "
         "over the run / ρgH minus the 1-rank value (rank-count invariance). Loads are "
         "summary.json `load` at the end of the run (owned and ghost particles per rank, "
-        "imbalance = max owned / mean owned).\n",
+        "imbalance = max owned / mean owned; the slabs are cut to balance work, 1 + "
+        "neighbour candidates per particle, and work imbalance = max / mean of it).\n",
         table(["ranks", "status", "initial", "final", "conserved", "owned per rank",
-               "ghosts per rank", "imbalance", "Δ probe mean vs 1 rank"], rows),
+               "ghosts per rank", "imbalance", "work imbalance", "Δ probe mean vs 1 rank"], rows),
     ]
     txt.append(footnotes(list(runs.values())))
     txt.append(notes(split.values()))

@@ -171,8 +171,9 @@ class Run:
         mine = np.array([st.timers.total.get(k, 0.0) for k in names])
         phases = dict(zip(names, (dist.sum(mine) / dist.size).tolist()))
         phases_max = dict(zip(names, [dist.max(v) for v in mine]))
-        load = dist.gather((st.parts.n, st.n_ghost))
-        load = dist.bcast(load)
+        load = dist.bcast(dist.gather((st.parts.n, st.n_ghost)))
+        # the slabs balance work (1 + neighbour candidates per particle, last step)
+        work = dist.bcast(dist.gather(float(st.work.sum()) if len(st.work) == st.parts.n else 0.0))
         its = st.ppe_iterations
         return {
             "case": self.case.name,
@@ -193,7 +194,8 @@ class Run:
             "extra_neighbour_searches": dist.sum(st.extra_searches),
             "preconditioner_setups": self.solver.setups,
             "load": {"owned": [a for a, _ in load], "ghosts": [b for _, b in load],
-                     "imbalance": max(a for a, _ in load) / max(1e-300, np.mean([a for a, _ in load]))},
+                     "imbalance": max(a for a, _ in load) / max(1e-300, np.mean([a for a, _ in load])),
+                     "work": work, "work_imbalance": max(work) / max(1e-300, float(np.mean(work)))},
             "lattice": {"n0": st.c.n0, "n0_lap": st.c.n0_lap, "lambda": st.c.lam},
             "machine": {"python": platform.python_version(), "host_cpus": os.cpu_count()},
         }
