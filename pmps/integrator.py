@@ -142,8 +142,9 @@ class Stepper:
             every = case.parallel.rebalance_every
             if dist.size > 1 and every and (self.step_count % every == 0 or self.step_count == 1):
                 # balance the work: a particle costs in proportion to its neighbour
-                # candidates (search, operators and PPE row all loop over them); by count
-                # the rank holding the empty upper walls idles (measured below)
+                # candidates (search, operators and PPE row all loop over them), so a wall
+                # particle far from the water costs a fraction of a fluid one; by count, the
+                # rank holding more bare wall idles
                 dist.rebalance(self.parts.x, self.work if len(self.work) == self.parts.n else None)
             moved_ranks = dist.migrate(self.parts)
             self.layout_changed |= moved_ranks is not self.parts
