@@ -133,17 +133,22 @@ SCHEMA = {
                               "particle when n* < walls[k].beta n0."),
             "dummy_rows": Key("int0+", None, "Rows of dummy particles behind each wall row "
                               "(dummy model); default ceil(re_lap) - 1, enough to fill re_lap."),
-            "source": Key(("choice", ("original", "step", "step+relax", "mixed")), None,
+            "source": Key(("choice", ("original", "step", "step+relax", "mixed", "div+relax")), None,
                           "PPE source, -lap P = (rho/dt^2) S / n0 with S: original, "
                           "relaxation (n* - n0) (eq. 11); step, relaxation (n* - n^t) "
                           "(eq. 27); step+relax, alpha (n* - n^t) + gamma (n^t - n0) on fluid, "
                           "alpha (n* - n^t) on walls; mixed (Tanaka & Masunaga, eq. 18), "
-                          "-dt n0 div u* + gamma (n^t - n0)."),
+                          "-dt n0 div u* + gamma (n^t - n0); div+relax, alpha (-dt n0 div u*) "
+                          "+ gamma (n^t - n0) on fluid, alpha (-dt n0 div u*) on walls."),
             "relaxation": Key("fraction", None, "Factor on the original and step sources "
                               "(the Koshizuka group's sample code uses 0.2)."),
             "alpha": Key("float0+", 0.2, "step+relax: weight of the step term (n* - n^t)."),
             "gamma": Key("float0+", 0.05, "step+relax and mixed: weight of the pull of n^t "
                          "back to n0."),
+            "relax_smoothing": Key("bool", False, "step+relax, mixed and div+relax: the gamma "
+                                   "term uses the Shepard average of n^t - n0 over the "
+                                   "non-surface fluid neighbours within re_lap instead of the "
+                                   "particle's own value (filters particle-scale disorder)."),
             "compressibility": Key("float0+", 0.0, "Artificial compressibility kappa [1/Pa] "
                                    "(Khayyer & Gotoh 2009, eq. 13, with c_s^2 = 1/(kappa rho)): "
                                    "adds kappa rho/dt^2 to the PPE diagonal; 0 = off."),
@@ -156,10 +161,15 @@ SCHEMA = {
             "surface_beta2": Key("fraction", 0.85, "beta2 (on re_lap) of the two_radius rule."),
             "surface_divergence": Key("float+", 1.5, "Threshold of the divergence rule "
                                       "(about d inside the fluid)."),
-            "gradient": Key(("choice", ("original", "cmps")), "original",
+            "gradient": Key(("choice", ("original", "cmps", "corrected")), "original",
                             "Pressure gradient: original, eq. 4, (P_j - P_hat_i) with P_hat_i "
                             "the minimum over i and its neighbours; cmps, eq. 12 as printed, "
-                            "(P_i + P_j - P_hat_i - P_hat_j), momentum-conserving."),
+                            "(P_i + P_j - P_hat_i - P_hat_j), momentum-conserving; corrected, eq. 4 "
+                            "times the inverse of the correction matrix C_i = d/n0 sum_j w_ij "
+                            "r_ij r_ij^T/|r_ij|^2 (Khayyer & Gotoh 2011): exact for a linear "
+                            "field on any arrangement (eq. 4 where det C_i < gradient_min_det)."),
+            "gradient_min_det": Key("float0+", 0.3, "corrected gradient: below this det C_i "
+                                    "(1 on the perfect lattice) eq. 4 is used uncorrected."),
             "regularisation": Key(("choice", ("none", "xsph", "shifting")), None,
                                   "Particle regularisation: none; xsph: particles move with "
                                   "u_i + epsilon sum_j (u_j - u_i) w_ij / n0 over fluid "
@@ -171,6 +181,11 @@ SCHEMA = {
             "xsph_epsilon": Key("float0+", 0.05, "epsilon of the xsph regularisation."),
             "shifting_coefficient": Key("float0+", 0.01, "Coefficient of the shifting "
                                         "regularisation (dimensionless)."),
+            "shifting_max": Key("float0+", 0.0, "Largest shift of one particle in one step, in "
+                                "units of l0 (longer shifts are scaled down); 0 = no cap."),
+            "shifting_near_surface": Key("bool", True, "Shift the fluid particles within re_n "
+                                         "of a free-surface particle too (False: only those "
+                                         "with a full fluid neighbourhood move)."),
             "clamp_negative": Key("bool", None, "Safeguard: set negative pressures to 0 "
                                   "before the gradient."),
             "collision": Key("bool", None, "Safeguard: collision model, pairs closer than "
@@ -312,15 +327,19 @@ class Scheme:
     relaxation: float
     alpha: float
     gamma: float
+    relax_smoothing: bool
     compressibility: float
     surface_rule: str
     surface_beta: float
     surface_beta2: float
     surface_divergence: float
     gradient: str
+    gradient_min_det: float
     regularisation: str
     xsph_epsilon: float
     shifting_coefficient: float
+    shifting_max: float
+    shifting_near_surface: bool
     clamp_negative: bool
     collision: bool
     collision_distance: float

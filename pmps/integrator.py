@@ -158,7 +158,7 @@ class Stepper:
         (ptr, idx), (sptr, sidx) = verlet.candidates, verlet.inner_at_start
 
         # 1. start-of-step number density n^t (only the sources that use it)
-        need_nt = s.source in ("step", "step+relax", "mixed")
+        need_nt = s.source in ("step", "step+relax", "mixed", "div+relax")
         if need_nt:
             with self.timers.phase("operators"):
                 n_t = ops.number_density(X, sptr, sidx, no, c.re_n, c.kernel)
@@ -193,7 +193,7 @@ class Stepper:
         in_lap = p.kind != DUMMY
         with self.timers.phase("operators"):
             src = self._source(n_star, n_t if need_nt else None, fluid, dt, Xs, Us, sptr, sidx,
-                               no, in_lap_all)
+                               no, in_lap_all, X, ptr, idx, surface, halo, K)
         pres, surface = self._solve_ppe(Xs, ptr, idx, no, in_lap, surface, src, dt, halo,
                                         in_lap_all)
         if s.clamp_negative:
@@ -224,6 +224,10 @@ class Stepper:
             with self.timers.phase("operators"):
                 return ops.gradient_original(Xs, P, sptr, sidx, no, use, c.re_n, c.kernel,
                                              c.n0, fluid)
+        if s.gradient == "corrected":
+            with self.timers.phase("operators"):
+                return ops.gradient_corrected(Xs, P, sptr, sidx, no, use, c.re_n, c.kernel,
+                                              c.n0, fluid, s.gradient_min_det)
         with self.timers.phase("operators"):
             pmin = ops.local_minimum(Xs, P, sptr, sidx, no, use, c.re_n)
         (Pmin,) = self._exchange(halo, pmin)
@@ -241,12 +245,21 @@ class Stepper:
                 return dt * s.xsph_epsilon * ops.smoothing(
                     Xs, Un, sptr, sidx, no, K == FLUID, c.re_n, c.kernel, c.n0, fluid)
         if s.regularisation == "shifting" and s.shifting_coefficient > 0:
+            rows = fluid & ~surface
+            if not s.shifting_near_surface:
+                (S,) = self._exchange(halo, surface)
+                rows &= ~ops.any_neighbour(Xs, sptr, sidx, no, S & (K == FLUID), c.re_n)
             with self.timers.phase("operators"):
                 ones = np.ones(len(Xs))
                 # grad C = d/n0 sum_j r_ij/|r_ij|^2 w_ij: eq. 12's pair form with P = 1, P_hat = 0
                 grad_c = 0.5 * ops.gradient_cmps(Xs, ones, sptr, sidx, no, use, c.re_n,
-                                                 c.kernel, c.n0, fluid & ~surface, 0.0 * ones)
-                return -s.shifting_coefficient * c.l0 ** 2 * grad_c
+                                                 c.kernel, c.n0, rows, 0.0 * ones)
+                dr = -s.shifting_coefficient * c.l0 ** 2 * grad_c
+                if s.shifting_max > 0:
+                    cap = s.shifting_max * c.l0
+                    size = np.sqrt((dr ** 2).sum(axis=1))
+                    dr *= np.minimum(1.0, cap / np.maximum(size, 1e-300))[:, None]
+                return dr
         return 0.0
 
     def _surface(self, Xs, ptr, idx, sptr, sidx, no, n_star, K):
@@ -270,7 +283,8 @@ class Stepper:
             surf = np.where(wall, ~active | (n_star < beta * c.n0), surf)
         return surf & (p.kind != DUMMY)
 
-    def _source(self, n_star, n_t, fluid, dt, Xs, Us, ptr, idx, no, use):
+    def _source(self, n_star, n_t, fluid, dt, Xs, Us, ptr, idx, no, use, X, lptr, lidx,
+                surface, halo, K):
         """Right-hand side b of -lap P = b for every owned row (method.md section 3)."""
         c, s = self.c, self.case.scheme
         scale = c.rho / dt ** 2 / c.n0
@@ -278,10 +292,19 @@ class Stepper:
             return s.relaxation * scale * (n_star - c.n0)
         if s.source == "step":
             return s.relaxation * scale * (n_star - n_t)
-        relax = np.where(fluid, s.gamma * (n_t - c.n0), 0.0)
+        err = n_t - c.n0
+        if s.relax_smoothing:
+            # Shepard average of the density error over the non-surface fluid within
+            # re_lap (at the start-of-step positions X, lists at x* are close enough)
+            E, S = self._exchange(halo, err, surface)
+            err = ops.shepard_average(X, E, lptr, lidx, no, (K == FLUID) & ~S, c.re_lap,
+                                      c.kernel)
+        relax = np.where(fluid, s.gamma * err, 0.0)
         if s.source == "step+relax":
             return scale * (s.alpha * (n_star - n_t) + relax)
         div = ops.divergence(Xs, Us, ptr, idx, no, use, c.re_n, c.kernel, c.n0)
+        if s.source == "div+relax":
+            return scale * (-s.alpha * dt * c.n0 * div + relax)
         return scale * (-dt * c.n0 * div + relax)     # mixed (Tanaka & Masunaga)
 
     def _solve_ppe(self, Xs, ptr, idx, no, in_lap, surface, src, dt, halo, in_lap_all):

@@ -315,3 +315,99 @@ def smoothing(x, u, indptr, indices, nrows, use, re, kernel, n0, rows):
         for a in range(dim):
             out[i, a] /= n0
     return out
+
+
+@numba.njit(cache=True)
+def shepard_average(x, f, indptr, indices, nrows, use, re, kernel):
+    """sum_j f_j w_ij / sum_j w_ij over i itself (w(0)) and its neighbours j with use[j]
+    within re; rows with use[i] False and no such neighbour keep f_i."""
+    out = np.empty(nrows)
+    for i in range(nrows):
+        sw = 0.0
+        swf = 0.0
+        if use[i]:
+            w0 = weight(0.0, re, kernel)
+            sw += w0
+            swf += w0 * f[i]
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = dist2(x, i, j)
+            w = weight(np.sqrt(r2), re, kernel)
+            if w != 0.0:
+                sw += w
+                swf += w * f[j]
+        out[i] = swf / sw if sw > 0.0 else f[i]
+    return out
+
+
+@numba.njit(cache=True)
+def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, min_det):
+    """eq. 4 with the correction matrix (Randles & Libersky 1996; Khayyer & Gotoh 2011):
+
+        <grad P>_i = C_i^-1 sum_j (P_j - P_hat_i) r_ij / |r_ij|^2 w_ij,
+        C_i = sum_j w_ij r_ij r_ij^T / |r_ij|^2,
+
+    exact for a linear field on any arrangement (C_i = (n0/d) I on the perfect lattice,
+    where this is eq. 4).  Where det(C_i (d/n0)) < ``min_det`` (too few or one-sided
+    neighbours: splashes) eq. 4 itself is used.  2D and 3D.
+    """
+    dim = x.shape[1]
+    g = np.zeros((nrows, dim))
+    c = np.zeros((dim, dim))
+    b = np.zeros(dim)
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        pmin = p[i]
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = dist2(x, i, j)
+            if r2 < re * re and p[j] < pmin:
+                pmin = p[j]
+        c[:, :] = 0.0
+        b[:] = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = dist2(x, i, j)
+            w = weight(np.sqrt(r2), re, kernel)
+            if w == 0.0 or r2 == 0.0:
+                continue
+            s = (p[j] - pmin) / r2 * w
+            for a in range(dim):
+                da = x[j, a] - x[i, a]
+                b[a] += s * da
+                for e in range(dim):
+                    c[a, e] += w * da * (x[j, e] - x[i, e]) / r2
+        scale = dim / n0
+        for a in range(dim):
+            for e in range(dim):
+                c[a, e] *= scale
+        if dim == 2:
+            det = c[0, 0] * c[1, 1] - c[0, 1] * c[1, 0]
+        else:
+            det = (c[0, 0] * (c[1, 1] * c[2, 2] - c[1, 2] * c[2, 1])
+                   - c[0, 1] * (c[1, 0] * c[2, 2] - c[1, 2] * c[2, 0])
+                   + c[0, 2] * (c[1, 0] * c[2, 1] - c[1, 1] * c[2, 0]))
+        if det < min_det:
+            for a in range(dim):
+                g[i, a] = b[a] * scale
+            continue
+        # g = C^-1 (d/n0) b by the adjugate (C is symmetric)
+        if dim == 2:
+            g[i, 0] = scale * (c[1, 1] * b[0] - c[0, 1] * b[1]) / det
+            g[i, 1] = scale * (c[0, 0] * b[1] - c[1, 0] * b[0]) / det
+        else:
+            for a in range(3):
+                a1, a2 = (a + 1) % 3, (a + 2) % 3
+                s = 0.0
+                for e in range(3):
+                    e1, e2 = (e + 1) % 3, (e + 2) % 3
+                    s += (c[e1, a1] * c[e2, a2] - c[e1, a2] * c[e2, a1]) * b[e]
+                g[i, a] = scale * s / det
+    return g

@@ -637,3 +637,95 @@ def test_probe_sums_by_hand():
     swp, sw = operators.probe_sums(x, p, np.ones(3, np.bool_), np.zeros(2), 0.02)
     assert sw == pytest.approx(1.0 + 3.0 / 16.0, rel=1e-14)
     assert swp == pytest.approx(100.0 + 200.0 * 3.0 / 16.0, rel=1e-14)
+
+
+# ---------------------------------------------------------------------------
+# operators.gradient_corrected (scheme.gradient = corrected)
+# ---------------------------------------------------------------------------
+def gradient_corrected_np(x, p, nrows, use, re, kernel, n0, rows, min_det):
+    rij, r = pair_vectors(x)
+    d = x.shape[1]
+    g = np.zeros((nrows, d))
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        nb = use & (r[i] < re) & (np.arange(len(x)) != i)
+        phat = min(p[i], p[nb].min()) if nb.any() else p[i]
+        w = w_np(r[i], re, kernel)
+        w[~nb] = 0.0
+        e = np.zeros_like(rij[i])
+        e[nb] = rij[i, nb] / r[i, nb][:, None]
+        c = d / n0 * np.einsum("j,ja,jb->ab", w, e, e)
+        b = d / n0 * (((p - phat) * w)[nb, None] / r[i, nb][:, None] * e[nb]).sum(axis=0)
+        g[i] = np.linalg.solve(c, b) if np.linalg.det(c) >= min_det else b
+    return g
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("dim", [2, 3])
+def test_gradient_corrected_matches_twin(x2, x3, kernel, dim):
+    x = x2 if dim == 2 else x3
+    rng = np.random.default_rng(11)
+    n = len(x)
+    p = rng.uniform(0.0, 1000.0, n)
+    use = rng.random(n) > 0.1
+    rows = rng.random(n) > 0.2
+    n0, _, _ = kernels.lattice_constants(dim, L0, RE_N, RE_LAP, kernel)
+    ptr, idx = nlist(x, n, RE_LAP)
+    for min_det in (0.0, 0.85):
+        g = operators.gradient_corrected(x, p, ptr, idx, n, use, RE_N, kernel, n0, rows, min_det)
+        want = gradient_corrected_np(x, p, n, use, RE_N, kernel, n0, rows, min_det)
+        np.testing.assert_allclose(g, want, rtol=1e-9, atol=1e-9 * np.abs(want).max())
+        assert (g[~rows] == 0).all()
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_gradient_corrected_is_eq4_on_perfect_lattice_and_exact_without_p_hat(kernel):
+    # C_i = I on the perfect lattice, so the corrected gradient is eq. 4 there
+    x, c = perfect_lattice(2, 4, (0.3, 0.2))
+    b = np.array([3.0e3, -9.81e3])
+    p = 2.0e3 + x @ b
+    n0, _, _ = kernels.lattice_constants(2, L0, RE_N, RE_LAP, kernel)
+    ptr, idx = nlist(x, len(x), RE_N)
+    ones = np.ones(len(x), dtype=np.bool_)
+    g = operators.gradient_corrected(x, p, ptr, idx, len(x), ones, RE_N, kernel, n0, ones, 0.85)
+    np.testing.assert_allclose(g[c], b, rtol=1e-9)
+    # on a jittered cloud the linear part is exact: C_i^-1 sum (b.r) r/r^2 w = b, so the
+    # corrected gradient is b plus the P_i - P_hat_i term, whatever the jitter
+    x = jittered((9, 9), seed=4)
+    i = 40
+    rows = np.zeros(len(x), dtype=np.bool_)
+    rows[i] = True
+    ones = np.ones(len(x), dtype=np.bool_)
+    ptr, idx = nlist(x, len(x), RE_N)
+    p = x @ b
+    g = operators.gradient_corrected(x, p, ptr, idx, len(x), ones, RE_N, kernel, n0, rows, 0.0)
+    rij, r = pair_vectors(x)
+    nb = (r[i] < RE_N) & (np.arange(len(x)) != i)
+    w = w_np(r[i], RE_N, kernel) * nb
+    e = np.zeros_like(rij[i])
+    e[nb] = rij[i, nb] / r[i, nb][:, None]
+    cm = np.einsum("j,ja,jb->ab", w, e, e)
+    phat = min(p[i], p[nb].min())
+    extra = np.linalg.solve(cm, (p[i] - phat) * ((w[nb] / r[i, nb])[:, None] * e[nb]).sum(axis=0))
+    np.testing.assert_allclose(g[i], b + extra, rtol=1e-9)
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_shepard_average_matches_twin(x2, kernel):
+    rng = np.random.default_rng(12)
+    n = len(x2)
+    f = rng.uniform(-1.0, 1.0, n)
+    use = rng.random(n) > 0.2
+    ptr, idx = nlist(x2, n, RE_LAP)
+    out = operators.shepard_average(x2, f, ptr, idx, n, use, RE_N, kernel)
+    _, r = pair_vectors(x2)
+    for i in range(n):
+        nb = use & (r[i] < RE_N) & (np.arange(n) != i)
+        w = w_np(r[i], RE_N, kernel) * nb
+        sw, swf = w.sum(), (w * f).sum()
+        if use[i]:
+            w0 = 1.0 if kernel == kernels.WENDLAND else 0.0
+            sw, swf = sw + w0, swf + w0 * f[i]
+        want = swf / sw if sw > 0 else f[i]
+        assert out[i] == pytest.approx(want, rel=1e-12, abs=1e-14)
