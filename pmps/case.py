@@ -131,6 +131,12 @@ SCHEMA = {
                               "row, no dummies (eqs. 27-29): a wall particle with no fluid "
                               "within re_n is inactive (P = 0), an active one is a surface "
                               "particle when n* < walls[k].beta n0."),
+            "wall_surface": Key(("choice", ("density", "near_surface")), "density",
+                                "single_layer: which active wall particles are surface (P = 0) "
+                                "particles: density, n* < walls[k].beta n0 (eq. 29); "
+                                "near_surface, the same only for wall particles with a "
+                                "free-surface fluid particle within re_n (a covered corner, "
+                                "whose n* is low because of the wall's shape, stays in the PPE)."),
             "dummy_rows": Key("int0+", None, "Rows of dummy particles behind each wall row "
                               "(dummy model); default ceil(re_lap) - 1, enough to fill re_lap."),
             "source": Key(("choice", ("original", "step", "step+relax", "mixed", "div+relax")), None,
@@ -322,6 +328,7 @@ class Scheme:
     re_n: float
     re_lap: float
     wall_model: str
+    wall_surface: str
     dummy_rows: int
     source: str
     relaxation: float

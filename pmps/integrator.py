@@ -189,7 +189,7 @@ class Stepper:
         # 3-4. number density at r*, boundary conditions, PPE unknowns
         with self.timers.phase("operators"):
             n_star = ops.number_density(Xs, sptr, sidx, no, c.re_n, c.kernel)
-            surface = self._surface(Xs, ptr, idx, sptr, sidx, no, n_star, K)
+            surface = self._surface(Xs, ptr, idx, sptr, sidx, no, n_star, K, halo)
         in_lap = p.kind != DUMMY
         with self.timers.phase("operators"):
             src = self._source(n_star, n_t if need_nt else None, fluid, dt, Xs, Us, sptr, sidx,
@@ -262,7 +262,7 @@ class Stepper:
                 return dr
         return 0.0
 
-    def _surface(self, Xs, ptr, idx, sptr, sidx, no, n_star, K):
+    def _surface(self, Xs, ptr, idx, sptr, sidx, no, n_star, K, halo):
         """Dirichlet (P = 0) flags of the owned rows (method.md section 4)."""
         c, s, p = self.c, self.case.scheme, self.parts
         rule = s.surface_rule
@@ -280,7 +280,13 @@ class Stepper:
             # P = 0); eq. 29: an active one is a surface particle below beta_wall n0
             active = ops.any_neighbour(Xs, sptr, sidx, no, K == FLUID, c.re_n)
             beta = self.wall_beta[np.maximum(p.wall, 0)]
-            surf = np.where(wall, ~active | (n_star < beta * c.n0), surf)
+            thin = n_star < beta * c.n0
+            if s.wall_surface == "near_surface":
+                # eq. 29 only where the free surface is near: a covered wall particle whose
+                # n* is low for geometric reasons (a corner) stays in the PPE
+                (S,) = self._exchange(halo, surf & (p.kind == FLUID))
+                thin &= ops.any_neighbour(Xs, sptr, sidx, no, S, c.re_n)
+            surf = np.where(wall, ~active | thin, surf)
         return surf & (p.kind != DUMMY)
 
     def _source(self, n_star, n_t, fluid, dt, Xs, Us, ptr, idx, no, use, X, lptr, lidx,
