@@ -137,6 +137,12 @@ SCHEMA = {
                                 "near_surface, the same only for wall particles with a "
                                 "free-surface fluid particle within re_n (a covered corner, "
                                 "whose n* is low because of the wall's shape, stays in the PPE)."),
+            "wall_pressure": Key(("choice", ("ppe", "extrapolated")), "ppe",
+                                 "single_layer: pressure of the active, free wall particles "
+                                 "used by the gradient and written out: ppe, their own PPE "
+                                 "row's solution; extrapolated, the Shepard average over the "
+                                 "fluid within re_n of P_j + rho g.(x_wall - x_j) (Adami et al. "
+                                 "2012), the wall rows staying in the PPE."),
             "dummy_rows": Key("int0+", None, "Rows of dummy particles behind each wall row "
                               "(dummy model); default ceil(re_lap) - 1, enough to fill re_lap."),
             "source": Key(("choice", ("original", "step", "step+relax", "mixed", "div+relax")), None,
@@ -329,6 +335,7 @@ class Scheme:
     re_lap: float
     wall_model: str
     wall_surface: str
+    wall_pressure: str
     dummy_rows: int
     source: str
     relaxation: float

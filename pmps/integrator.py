@@ -196,6 +196,14 @@ class Stepper:
                                no, in_lap_all, X, ptr, idx, surface, halo, K)
         pres, surface = self._solve_ppe(Xs, ptr, idx, no, in_lap, surface, src, dt, halo,
                                         in_lap_all)
+        if s.wall_pressure == "extrapolated":
+            # the active, free wall particles take the fluid pressure carried to them
+            # hydrostatically (Adami et al. 2012) instead of their own PPE row's value
+            (P,) = self._exchange(halo, pres)
+            with self.timers.phase("operators"):
+                pres = ops.wall_extrapolation(Xs, P, sptr, sidx, no,
+                                              (p.kind != FLUID) & (p.kind != DUMMY) & ~surface,
+                                              K == FLUID, c.re_n, c.kernel, c.rho, c.gravity)
         if s.clamp_negative:
             np.maximum(pres, 0.0, out=pres)
 

@@ -411,3 +411,34 @@ def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, 
                     s += (c[e1, a1] * c[e2, a2] - c[e1, a2] * c[e2, a1]) * b[e]
                 g[i, a] = scale * s / det
     return g
+
+
+@numba.njit(cache=True)
+def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rho, g):
+    """Adami et al. (2012) wall pressure: for rows with rows[i],
+    P_i = sum_j (P_j + rho g.(x_i - x_j)) w_ij / sum_j w_ij over the fluid neighbours j
+    within re (the fluid pressure carried hydrostatically to the wall particle); other rows
+    and rows without a fluid neighbour keep p[i]."""
+    dim = x.shape[1]
+    out = p[:nrows].copy()
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        sw = 0.0
+        swp = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not fluid[j]:
+                continue
+            r2 = dist2(x, i, j)
+            w = weight(np.sqrt(r2), re, kernel)
+            if w == 0.0:
+                continue
+            h = 0.0
+            for a in range(dim):
+                h += g[a] * (x[i, a] - x[j, a])
+            sw += w
+            swp += w * (p[j] + rho * h)
+        if sw > 0.0:
+            out[i] = swp / sw
+    return out
