@@ -180,8 +180,10 @@ SCHEMA = {
                             "times the inverse of the correction matrix C_i = d/n0 sum_j w_ij "
                             "r_ij r_ij^T/|r_ij|^2 (Khayyer & Gotoh 2011): exact for a linear "
                             "field on any arrangement (eq. 4 where det C_i < gradient_min_det)."),
-            "gradient_min_det": Key("float0+", 0.3, "corrected gradient: below this det C_i "
-                                    "(1 on the perfect lattice) eq. 4 is used uncorrected."),
+            "gradient_min_det": Key("float0+", 0.85, "corrected gradient: below this det C_i "
+                                    "(1 on the perfect lattice) eq. 4 is used uncorrected (with 0.3 the "
+                                    "truncated rows under the free surface were corrected too "
+                                    "and the surface splashed; 0.85 leaves them to eq. 4)."),
             "regularisation": Key(("choice", ("none", "xsph", "shifting")), None,
                                   "Particle regularisation: none; xsph: particles move with "
                                   "u_i + epsilon sum_j (u_j - u_i) w_ij / n0 over fluid "
