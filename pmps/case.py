@@ -131,7 +131,7 @@ SCHEMA = {
                               "row, no dummies (eqs. 27-29): a wall particle with no fluid "
                               "within re_n is inactive (P = 0), an active one is a surface "
                               "particle when n* < walls[k].beta n0."),
-            "wall_surface": Key(("choice", ("density", "near_surface")), "density",
+            "wall_surface": Key(("choice", ("density", "near_surface")), None,
                                 "single_layer: which active wall particles are surface (P = 0) "
                                 "particles: density, n* < walls[k].beta n0 (eq. 29); "
                                 "near_surface, the same only for wall particles with a "
@@ -173,7 +173,7 @@ SCHEMA = {
             "surface_beta2": Key("fraction", 0.85, "beta2 (on re_lap) of the two_radius rule."),
             "surface_divergence": Key("float+", 1.5, "Threshold of the divergence rule "
                                       "(about d inside the fluid)."),
-            "gradient": Key(("choice", ("original", "cmps", "corrected")), "original",
+            "gradient": Key(("choice", ("original", "cmps", "corrected")), None,
                             "Pressure gradient: original, eq. 4, (P_j - P_hat_i) with P_hat_i "
                             "the minimum over i and its neighbours; cmps, eq. 12 as printed, "
                             "(P_i + P_j - P_hat_i - P_hat_j), momentum-conserving; corrected, eq. 4 "
@@ -371,11 +371,15 @@ PRESETS = {
     # Koshizuka & Oka (1996) with the safeguards of method.md section 8
     "original": dict(kernel="mps", wall_model="dummy", source="original", relaxation=0.2,
                      surface_rule="single", regularisation="none", clamp_negative=True,
-                     collision=True),
-    # the paper's scheme, as method.md section 9 measured it stable
+                     collision=True, gradient="original", wall_surface="density"),
+    # the paper's scheme as method.md section 9 measured it stable (single layer, step+relax,
+    # two-radius rule, Wendland), with three changes measured on the still tank and the
+    # dam break (README 'Schemes'): the corrected gradient, the near-surface wall rule
+    # and shifting instead of XSPH
     "improved": dict(kernel="wendland", wall_model="single_layer", source="step+relax",
-                     relaxation=1.0, surface_rule="two_radius", regularisation="xsph",
-                     clamp_negative=False, collision=False),
+                     relaxation=1.0, surface_rule="two_radius", regularisation="shifting",
+                     clamp_negative=False, collision=False, gradient="corrected",
+                     wall_surface="near_surface"),
 }
 
 

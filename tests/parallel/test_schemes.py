@@ -86,45 +86,42 @@ def test_hydrostatic_original_within_5_percent(hydrostatic):
     assert abs(hydrostatic["original"]["probe_mean"] - 1) < 0.05
 
 
-def test_hydrostatic_improved_mean_guard(hydrostatic):
-    """Issue 3's target, |mean - 1| < 1 %, is NOT reached robustly, so it is not what is
-    asserted.  Measured on one rank at l0 = 10 mm: 1.0113 (default solver), 1.0095
-    (BoomerAMG), 1.0078 (rtol 1e-10) and 1.0064-1.0147 for four 0.001 l0 jitters, i.e.
-    about 1.1 +- 0.3 %: the mean over [0.5, 2] s of a 16-20 Hz oscillation with a std of
-    about 6 % carries a standard error of about 0.7 %, so a solver's rounding decides
-    which side of 1 % one run lands.  Asserted: under 2 %, so that a return towards the
-    original scheme's 2.8 % fails."""
+def test_hydrostatic_improved_mean_within_1_percent(hydrostatic):
+    """Issue 3's target.  Measured (one rank, 10 mm): 0.995 with the default solver; the
+    earlier improved scheme (original gradient, eq. 29 at every wall, XSPH) gave
+    1.006-1.015 over seven runs differing only in rounding, because a 16-20 Hz column
+    oscillation with a 6 % std made the 1.5 s mean uncertain by about 0.7 %."""
     imp = hydrostatic["improved"]
-    assert abs(imp["probe_mean"] - 1) < 0.02, imp
+    assert abs(imp["probe_mean"] - 1) < 0.01, imp
 
 
-def test_hydrostatic_improved_field_beats_original(hydrostatic):
-    """Issue 3 asks for the RMS of p - rho g (H - y) at t = 2 s under 3 %: NOT met.  That
-    snapshot varies between runs that differ only in rounding (one rank, 10 mm: 0.022 to
-    0.063 over seven such runs) because the whole field oscillates; its mean over the
-    frames in [0.5, 2] s is steadier: improved 0.049-0.067, original 0.095-0.097.
-    Asserted: the improved scheme's time-averaged field error is below the original's."""
+def test_hydrostatic_improved_fluctuation_under_2_percent(hydrostatic):
+    """Issue 3's target: probe A's std over [0.5, 2] s under 2 % of rho g H (the earlier
+    improved scheme: 5.3-6.8 %; the original about 12 %)."""
+    assert hydrostatic["improved"]["probe_std"] < 0.02, hydrostatic["improved"]
+
+
+def test_hydrostatic_improved_field_under_3_percent(hydrostatic):
+    """Issue 3's target: RMS of p - rho g (H - y) over the fluid at t = 2 s under 3 % of
+    rho g H; its time mean over the frames in [0.5, 2] s as well (the snapshot of an
+    oscillating field is a lottery; with the corner rule and the corrected gradient the
+    oscillation is gone), and below the original's."""
     imp, org = hydrostatic["improved"], hydrostatic["original"]
+    assert imp["field_rms"] < 0.03, imp
+    assert imp["field_rms_mean"] < 0.03, imp
     assert imp["field_rms_mean"] < org["field_rms_mean"], (imp, org)
 
 
 def test_hydrostatic_improved_beats_original(hydrostatic):
     imp, org = hydrostatic["improved"], hydrostatic["original"]
     assert imp["probe_std"] < org["probe_std"]
-    # time averages (one frame's values are noisy: see above); measured RMS speed
-    # 0.094-0.100 m/s improved vs 0.107-0.108 original
+    # time averages of the "still" water's RMS speed (one frame is noisy)
     assert imp["rms_fluid_speed_mean"] < org["rms_fluid_speed_mean"]
 
 
 def test_hydrostatic_no_fluid_enters_a_wall(hydrostatic):
     assert hydrostatic["improved"]["penetration"] == 0
     assert hydrostatic["original"]["penetration"] == 0
-
-
-@pytest.mark.xfail(strict=True, reason="issue 3 target not reached yet: probe A std under "
-                   "2 % of rho g H (measured about 3.7 % at l0 = 10 mm, see the printed figures)")
-def test_hydrostatic_improved_fluctuation_under_2_percent(hydrostatic):
-    assert hydrostatic["improved"]["probe_std"] < 0.02
 
 
 @pytest.fixture(scope="module")
