@@ -29,8 +29,9 @@ physics:
 scheme:
   preset: improved           # or original; any scheme key here overrides the preset
   # Violent flow: without the clamp, wave breaking (t ~ 0.85 s) gives bursts of tension
-  # (down to -8 kPa) that dominate the probe noise.  Measured at l0 = 8 mm to 1 s, one
-  # rank: clamp off / on: front RMS error 0.115 / 0.089 a, probe B high-pass RMS 0.088 /
+  # (down to -8 kPa) that dominate the probe noise.  Measured with the earlier improved
+  # default (section 9's combination, README 'Schemes') at l0 = 8 mm to 1 s, one rank:
+  # clamp off / on: front RMS error 0.115 / 0.089 a, probe B high-pass RMS 0.088 /
   # 0.066 rho g 2a (the original scheme: 0.245 a, 0.148).
   clamp_negative: true
   # Collisions stop the rare particle that a pressure spike throws out of the water
@@ -39,7 +40,8 @@ scheme:
   collision: true
 time:
   end: 2.5
-  # time.courant is left to the preset: 0.4 for the improved scheme (measured, 4 mm to
+  # time.courant is left to the preset: 0.4 for the improved scheme (measured with the
+  # earlier improved default, 4 mm to
   # 0.38 s on 2 ranks, Courant 0.2 / 0.3 / 0.4: front RMS error 0.148 / 0.150 / 0.150 a,
   # probe B high-pass RMS 0.156 / 0.098 / 0.073 rho g 2a, 1123 / 777 / 587 steps; 8 and 4 mm
   # run to 2.5 s at 0.4 with no particle lost and no wall crossing; the B noise falls

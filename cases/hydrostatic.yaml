@@ -25,7 +25,9 @@ physics:
   gravity: [0.0, -9.81]
 scheme:
   # The paper's improved scheme: one wall layer, step+relax source, two-radius surface
-  # rule, Wendland kernel, XSPH.  For the original Koshizuka-Oka scheme with its
+  # rule, Wendland kernel, corrected gradient, near-surface wall rule, shifting (measured
+  # here, 2 s, one rank: probe A mean 0.995, std 0.3 %, field RMS 0.7 % of rho g H at
+  # 10 mm; 0.996 / 0.2 % / 0.2 % at 5 mm).  For the original Koshizuka-Oka scheme with its
   # safeguards run with --set scheme.preset=original.  Any scheme key given here
   # overrides the preset (python -m pmps keys lists them).
   preset: improved
