@@ -30,6 +30,27 @@ def _bin(x, origin, cell):
     return c
 
 
+@numba.njit(cache=True, inline="always")
+def _enter_pairs(x, i, order, lo, hi, gi, nrows, r2max, r2in, rows, cols, flag, e):
+    """Measure i against the points order[lo:hi]; enter each pair within r2max in both
+    directions at e (written, then kept when inside: branch-free); returns the new e.
+    Ghost-ghost pairs (gi and j >= nrows) are skipped."""
+    for q in range(lo, hi):
+        j = order[q]
+        if gi and j >= nrows:
+            continue
+        r2 = dist2(x, i, j)
+        rows[e] = i
+        cols[e] = j
+        rows[e + 1] = j
+        cols[e + 1] = i
+        f = r2 < r2in
+        flag[e] = f
+        flag[e + 1] = f
+        e += 2 * (r2 < r2max)
+    return e
+
+
 @numba.njit(cache=True)
 def _search(x, nrows, c, cmin, shape, half, radius, inner):
     """CSR neighbours of rows 0..nrows-1 among all points of x (j != i, |x_j - x_i| < radius),
@@ -95,28 +116,13 @@ def _search(x, nrows, c, cmin, shape, half, radius, inner):
             i = order[p]
             gi = i >= nrows
             # later particles of the same cell, then the forward cells
-            for q in range(p + 1, start[k + 1]):
-                j = order[q]
-                if gi and j >= nrows:
-                    continue
-                r2 = dist2(x, i, j)
-                rows[e] = i; cols[e] = j; rows[e + 1] = j; cols[e + 1] = i
-                f = r2 < r2in
-                flag[e] = f; flag[e + 1] = f
-                e += 2 * (r2 < r2max)
+            e = _enter_pairs(x, i, order, p + 1, start[k + 1], gi, nrows, r2max, r2in,
+                             rows, cols, flag, e)
             for s in range(nh):
                 kk = k + off[s]
-                if kk < 0 or kk >= ncell:
-                    continue
-                for q in range(start[kk], start[kk + 1]):
-                    j = order[q]
-                    if gi and j >= nrows:
-                        continue
-                    r2 = dist2(x, i, j)
-                    rows[e] = i; cols[e] = j; rows[e + 1] = j; cols[e + 1] = i
-                    f = r2 < r2in
-                    flag[e] = f; flag[e + 1] = f
-                    e += 2 * (r2 < r2max)
+                if 0 <= kk < ncell:
+                    e = _enter_pairs(x, i, order, start[kk], start[kk + 1], gi, nrows, r2max,
+                                     r2in, rows, cols, flag, e)
     # stable counting sort of the entries by row: a row gets its partners found before
     # it in the sweep, then those found from it, both in sweep order
     counts = np.zeros(nrows + 1, dtype=np.int64)
