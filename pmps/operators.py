@@ -145,6 +145,19 @@ def ppe_rows(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, coef,
     return ptr, cols[:k].copy(), vals[:k].copy(), diag_w
 
 
+@numba.njit(cache=True, inline="always")
+def _row_minimum(x, p, indptr, indices, i, use, re):
+    """P_hat_i: the minimum of P over i and its neighbours j (use[j]) within re."""
+    m = p[i]
+    for q in range(indptr[i], indptr[i + 1]):
+        j = indices[q]
+        if not use[j] or p[j] >= m:
+            continue
+        if dist2(x, i, j) < re * re:
+            m = p[j]
+    return m
+
+
 @numba.njit(cache=True)
 def gradient_original(x, p, indptr, indices, nrows, use, re, kernel, n0, rows):
     """<grad P>_i = d/n0 sum_j (P_j - P_hat_i) r_ij / |r_ij|^2 w_ij  (eq. 4).
@@ -158,14 +171,7 @@ def gradient_original(x, p, indptr, indices, nrows, use, re, kernel, n0, rows):
     for i in range(nrows):
         if not rows[i]:
             continue
-        pmin = p[i]
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            if not use[j]:
-                continue
-            r2 = dist2(x, i, j)
-            if r2 < re * re and p[j] < pmin:
-                pmin = p[j]
+        pmin = _row_minimum(x, p, indptr, indices, i, use, re)
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
             if not use[j]:
@@ -308,18 +314,9 @@ def gradient_cmps(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, pmin)
 @numba.njit(cache=True)
 def local_minimum(x, p, indptr, indices, nrows, use, re):
     """P_hat_i: the minimum of P over i and its neighbours j (use[j]) within re."""
-    dim = x.shape[1]
     out = np.empty(nrows)
     for i in range(nrows):
-        m = p[i]
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            if not use[j] or p[j] >= m:
-                continue
-            r2 = dist2(x, i, j)
-            if r2 < re * re:
-                m = p[j]
-        out[i] = m
+        out[i] = _row_minimum(x, p, indptr, indices, i, use, re)
     return out
 
 
@@ -387,14 +384,7 @@ def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, 
     for i in range(nrows):
         if not rows[i]:
             continue
-        pmin = p[i]
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            if not use[j]:
-                continue
-            r2 = dist2(x, i, j)
-            if r2 < re * re and p[j] < pmin:
-                pmin = p[j]
+        pmin = _row_minimum(x, p, indptr, indices, i, use, re)
         c[:, :] = 0.0
         b[:] = 0.0
         for q in range(indptr[i], indptr[i + 1]):

@@ -679,21 +679,20 @@ def test_probe_sums_by_hand():
 # operators.gradient_corrected (scheme.gradient = corrected)
 # ---------------------------------------------------------------------------
 def gradient_corrected_np(x, p, nrows, use, re, kernel, n0, rows, min_det):
+    """eq. 4 (gradient_np) times C_i^-1, C_i = d/n0 sum_j w_ij e_ij e_ij^T."""
     rij, r = pair_vectors(x)
     d = x.shape[1]
-    g = np.zeros((nrows, d))
+    g = gradient_np(x, p, nrows, use, re, kernel, n0, rows)
     for i in range(nrows):
         if not rows[i]:
             continue
         nb = use & (r[i] < re) & (np.arange(len(x)) != i)
-        phat = min(p[i], p[nb].min()) if nb.any() else p[i]
-        w = w_np(r[i], re, kernel)
-        w[~nb] = 0.0
+        w = np.where(nb, w_np(r[i], re, kernel), 0.0)
         e = np.zeros_like(rij[i])
         e[nb] = rij[i, nb] / r[i, nb][:, None]
         c = d / n0 * np.einsum("j,ja,jb->ab", w, e, e)
-        b = d / n0 * (((p - phat) * w)[nb, None] / r[i, nb][:, None] * e[nb]).sum(axis=0)
-        g[i] = np.linalg.solve(c, b) if np.linalg.det(c) >= min_det else b
+        if np.linalg.det(c) >= min_det:
+            g[i] = np.linalg.solve(c, g[i])
     return g
 
 
