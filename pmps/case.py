@@ -173,13 +173,19 @@ SCHEMA = {
             "surface_beta2": Key("fraction", 0.85, "beta2 (on re_lap) of the two_radius rule."),
             "surface_divergence": Key("float+", 1.5, "Threshold of the divergence rule "
                                       "(about d inside the fluid)."),
-            "gradient": Key(("choice", ("original", "cmps", "corrected")), None,
+            "gradient": Key(("choice", ("original", "cmps", "corrected", "symmetric")), None,
                             "Pressure gradient: original, eq. 4, (P_j - P_hat_i) with P_hat_i "
                             "the minimum over i and its neighbours; cmps, eq. 12 as printed, "
-                            "(P_i + P_j - P_hat_i - P_hat_j), momentum-conserving; corrected, eq. 4 "
-                            "times the inverse of the correction matrix C_i = d/n0 sum_j w_ij "
-                            "r_ij r_ij^T/|r_ij|^2 (Khayyer & Gotoh 2011): exact for a linear "
-                            "field on any arrangement (eq. 4 where det C_i < gradient_min_det)."),
+                            "(P_i + P_j - P_hat_i - P_hat_j), momentum-conserving but no force on a "
+                            "linear field; symmetric, eq. 12 without P_hat, (P_i + P_j): "
+                            "momentum-conserving and exact on the perfect lattice, but off by "
+                            "2 P_i d/n0 sum_j r_ij/|r_ij|^2 w_ij on a disordered one (measured: "
+                            "noisy still tank, the 4 mm dam break blows up; README 'Schemes'); "
+                            "corrected, eq. 4 times the inverse of the correction matrix C_i = "
+                            "d/n0 sum_j w_ij r_ij r_ij^T/|r_ij|^2 (Khayyer & Gotoh 2011): exact "
+                            "for a linear field on any arrangement but for the (P_i - P_hat_i) "
+                            "C_i^-1 sum_j r_ij/|r_ij|^2 w_ij term of the minimum (eq. 4 where "
+                            "det C_i < gradient_min_det)."),
             "gradient_min_det": Key("float0+", 0.85, "corrected gradient: below this det C_i "
                                     "(1 on the perfect lattice) eq. 4 is used uncorrected (with 0.3 the "
                                     "truncated rows under the free surface were corrected too "

@@ -240,7 +240,8 @@ class Stepper:
         self.dt = self._next_dt()
 
     def _gradient(self, halo, Xs, sptr, sidx, no, pres, use, fluid):
-        """<grad P> at r* for the fluid rows (eq. 4 or eq. 12)."""
+        """<grad P> at r* for the fluid rows (scheme.gradient: eq. 4, corrected, eq. 12 or
+        eq. 12 without P_hat)."""
         c, s = self.c, self.case.scheme
         (P,) = self._exchange(halo, pres)
         if s.gradient == "original":
@@ -251,6 +252,11 @@ class Stepper:
             with self.timers.phase("operators"):
                 return ops.gradient_corrected(Xs, P, sptr, sidx, no, use, c.re_n, c.kernel,
                                               c.n0, fluid, s.gradient_min_det)
+        if s.gradient == "symmetric":
+            # eq. 12 with P_hat = 0
+            with self.timers.phase("operators"):
+                return ops.gradient_cmps(Xs, P, sptr, sidx, no, use, c.re_n, c.kernel, c.n0,
+                                         fluid, np.zeros(len(P)))
         with self.timers.phase("operators"):
             pmin = ops.local_minimum(Xs, P, sptr, sidx, no, use, c.re_n)
         (Pmin,) = self._exchange(halo, pmin)

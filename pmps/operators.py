@@ -373,8 +373,9 @@ def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, 
         <grad P>_i = C_i^-1 sum_j (P_j - P_hat_i) r_ij / |r_ij|^2 w_ij,
         C_i = sum_j w_ij r_ij r_ij^T / |r_ij|^2,
 
-    exact for a linear field on any arrangement (C_i = (n0/d) I on the perfect lattice,
-    where this is eq. 4).  Where det(C_i (d/n0)) < ``min_det`` (too few or one-sided
+    exact for a linear field on any arrangement but for the term (P_i - P_hat_i) C_i^-1
+    sum_j r_ij/|r_ij|^2 w_ij of the minimum, which vanishes on the perfect lattice
+    (C_i = (n0/d) I there, where this is eq. 4).  Where det(C_i (d/n0)) < ``min_det`` (too few or one-sided
     neighbours: splashes) eq. 4 itself is used.  2D and 3D.
     """
     dim = x.shape[1]

@@ -278,6 +278,42 @@ def test_gradient_cmps_no_force_on_hydrostatic_field(kernel):
     assert abs(go[c, 0]) < 1e-9 * rhog
 
 
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_gradient_symmetric_reads_a_lattice_but_not_a_disordered_cloud(kernel):
+    # scheme.gradient = symmetric: eq. 12 without P_hat, s_ij = P_i + P_j (gradient_cmps with
+    # P_hat = 0).  It is momentum-conserving (the test below holds for any P_hat) and reads a
+    # hydrostatic field exactly on the perfect lattice, where sum_j r_ij/r^2 w_ij = 0 ...
+    x, c, p, rhog = hydrostatic_lattice()
+    n0 = n0_of(2, kernel)
+    ones = np.ones(len(x), np.bool_)
+    ptr, idx = nlist(x, len(x), RE_N)
+    zero = np.zeros(len(x))
+    g = operators.gradient_cmps(x, p, ptr, idx, len(x), ones, RE_N, kernel, n0, ones, zero)
+    assert g[c, 1] / -rhog == pytest.approx(1.0, rel=1e-9)
+    assert abs(g[c, 0]) < 1e-9 * rhog
+    # ... but on a disordered cloud it is the difference form plus 2 P_i b_i, with
+    # b_i = d/n0 sum_j r_ij/r^2 w_ij: an error proportional to the pressure itself (not to
+    # its gradient), of the order of rho g times P_i/(rho g l0) times the disorder.  Every
+    # pair-symmetric s_ij = s(P_i, P_j) with ds/dP_j = 1 has s(P, P) = 2 (P - const), so
+    # no central pair form can drop it: the reason this variant is noisy in the still tank.
+    x = jittered((9, 9), seed=4)
+    i = 40
+    p = 2.0e3 - 1000.0 * 9.81 * x[:, 1]
+    ptr, idx = nlist(x, len(x), RE_N)
+    ones = np.ones(len(x), np.bool_)
+    rows = np.zeros(len(x), np.bool_)
+    rows[i] = True
+    g = operators.gradient_cmps(x, p, ptr, idx, len(x), ones, RE_N, kernel, n0, rows,
+                                np.zeros(len(x)))
+    rij, r = pair_vectors(x)
+    nb = (r[i] < RE_N) & (np.arange(len(x)) != i)
+    s = w_np(r[i, nb], RE_N, kernel) / r[i, nb] ** 2
+    diff = 2 / n0 * ((s * (p[nb] - p[i]))[:, None] * rij[i, nb]).sum(axis=0)
+    b = 2 / n0 * (s[:, None] * rij[i, nb]).sum(axis=0)
+    np.testing.assert_allclose(g[i], diff + 2 * p[i] * b, rtol=1e-9)
+    assert np.linalg.norm(2 * p[i] * b) > 0.5 * rhog
+
+
 def symmetric_cluster(seed):
     """40 jittered points, all rows (no ghosts), every point used, random pressures."""
     x = jittered((8, 5), seed=seed)
