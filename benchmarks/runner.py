@@ -115,6 +115,7 @@ VARIANTS = [
     ("scheme.shifting_coefficient = 0.02", ["scheme.shifting_coefficient=0.02"]),
     ("scheme.regularisation = xsph (ε 0.05)", ["scheme.regularisation=xsph"]),
     ("scheme.gradient = original", ["scheme.gradient=original"]),
+    ("scheme.gradient = balanced (momentum-conserving)", ["scheme.gradient=balanced"]),
     ("scheme.wall_surface = density", ["scheme.wall_surface=density"]),
     ("walls.0.beta = 0.4", ["walls.0.beta=0.4"]),
     ("walls.0.beta = 0.6", ["walls.0.beta=0.6"]),

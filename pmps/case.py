@@ -173,7 +173,7 @@ SCHEMA = {
             "surface_beta2": Key("fraction", 0.85, "beta2 (on re_lap) of the two_radius rule."),
             "surface_divergence": Key("float+", 1.5, "Threshold of the divergence rule "
                                       "(about d inside the fluid)."),
-            "gradient": Key(("choice", ("original", "cmps", "corrected", "symmetric")), None,
+            "gradient": Key(("choice", ("original", "cmps", "corrected", "symmetric", "balanced")), None,
                             "Pressure gradient: original, eq. 4, (P_j - P_hat_i) with P_hat_i "
                             "the minimum over i and its neighbours; cmps, eq. 12 as printed, "
                             "(P_i + P_j - P_hat_i - P_hat_j), momentum-conserving but no force on a "
@@ -185,7 +185,15 @@ SCHEMA = {
                             "d/n0 sum_j w_ij r_ij r_ij^T/|r_ij|^2 (Khayyer & Gotoh 2011): exact "
                             "for a linear field on any arrangement but for the (P_i - P_hat_i) "
                             "C_i^-1 sum_j r_ij/|r_ij|^2 w_ij term of the minimum (eq. 4 where "
-                            "det C_i < gradient_min_det)."),
+                            "det C_i < gradient_min_det); balanced, the pair form (P_i + P_j) on "
+                            "pair vectors corrected so that they sum to zero on every solved "
+                            "fluid row (one graph-Laplacian solve per component, options "
+                            "-bal_*), plus gradient_stabiliser times eq. 12: momentum-"
+                            "conserving and exact on the perfect lattice (README 'Schemes')."),
+            "gradient_stabiliser": Key("float0+", 0.25, "balanced gradient: weight of its eq. 12 "
+                                       "term, the repulsion that keeps close pairs apart (still "
+                                       "tank, 10 mm: 0 and 0.1 unstable or noisy, 0.25 probe A "
+                                       "0.990, 0.5 reads 0.966: it carries some of the weight)."),
             "gradient_min_det": Key("float0+", 0.85, "corrected gradient: below this det C_i "
                                     "(1 on the perfect lattice) eq. 4 is used uncorrected (with 0.3 the "
                                     "truncated rows under the free surface were corrected too "
@@ -361,6 +369,7 @@ class Scheme:
     surface_divergence: float
     gradient: str
     gradient_min_det: float
+    gradient_stabiliser: float
     regularisation: str
     xsph_epsilon: float
     shifting_coefficient: float

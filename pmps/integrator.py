@@ -81,11 +81,14 @@ class _Phase:
 class Stepper:
     """Advances the owned particles of one rank by one time step (collective)."""
 
-    def __init__(self, case: Case, dist, solver, parts: Particles):
+    def __init__(self, case: Case, dist, solver, parts: Particles, balance_solver=None):
         self.case = case
         self.c = Constants.from_case(case)
         self.dist = dist
         self.solver = solver
+        # scheme.gradient = balanced: the solver of its pair-vector correction
+        self.balance_solver = balance_solver
+        self.balance_iterations = []
         self.parts = parts
         self.timers = Timers()
         self.t = 0.0
@@ -223,7 +226,7 @@ class Stepper:
             np.maximum(pres, 0.0, out=pres)
 
         # 6. pressure gradient at r*, correction (eqs. 10, 22-23)
-        grad = self._gradient(halo, Xs, sptr, sidx, no, pres, in_lap_all, fluid)
+        grad = self._gradient(halo, Xs, sptr, sidx, no, pres, in_lap_all, fluid, K)
         with self.timers.phase("operators"):
             du = -dt / c.rho * grad
             u_new = u_star + du
@@ -239,11 +242,13 @@ class Stepper:
         self._remove_escaped()
         self.dt = self._next_dt()
 
-    def _gradient(self, halo, Xs, sptr, sidx, no, pres, use, fluid):
-        """<grad P> at r* for the fluid rows (scheme.gradient: eq. 4, corrected, eq. 12 or
-        eq. 12 without P_hat)."""
+    def _gradient(self, halo, Xs, sptr, sidx, no, pres, use, fluid, K):
+        """<grad P> at r* for the fluid rows (scheme.gradient: eq. 4, corrected, eq. 12,
+        eq. 12 without P_hat, or balanced)."""
         c, s = self.c, self.case.scheme
         (P,) = self._exchange(halo, pres)
+        if s.gradient == "balanced":
+            return self._gradient_balanced(halo, Xs, sptr, sidx, no, P, use, fluid, K)
         if s.gradient == "original":
             with self.timers.phase("operators"):
                 return ops.gradient_original(Xs, P, sptr, sidx, no, use, c.re_n, c.kernel,
@@ -263,6 +268,37 @@ class Stepper:
         with self.timers.phase("operators"):
             return ops.gradient_cmps(Xs, P, sptr, sidx, no, use, c.re_n, c.kernel, c.n0,
                                      fluid, Pmin)
+
+    def _gradient_balanced(self, halo, Xs, sptr, sidx, no, P, use, fluid, K):
+        """scheme.gradient = balanced (operators.gradient_balanced): the pair form
+        (P_i + P_j) G_ij with G_ij = r_ij/|r_ij|^2 w_ij + w_lap,ij (lam_j - lam_i), where
+        lam (one vector per particle) solves the graph Laplacian of the PPE's pairs,
+        sum_j w_lap,ij (lam_j - lam_i) = -sum_j r_ij/|r_ij|^2 w_ij, on the solved fluid
+        rows, lam = 0 on walls and the free surface: then sum_j G_ij = 0 there, so the pair
+        form's 2 P_i sum_j G_ij error is gone while every pair term stays antisymmetric."""
+        c, s = self.c, self.case.scheme
+        w_lap, ptr, idx, Unk, Dir, rows, surface = self._ppe_pairs
+        with self.timers.phase("operators"):
+            b = ops.pair_imbalance(Xs, sptr, sidx, no, use, c.re_n, c.kernel, fluid)
+            pmin = ops.local_minimum(Xs, P, sptr, sidx, no, use, c.re_n)
+        with self.timers.phase("assembly"):
+            # the same rows as the PPE; walls and the surface are Dirichlet rows (lam = 0)
+            A = ops.ppe_rows(w_lap, ptr, idx, no, Unk, Dir | (K != FLUID), use, 1.0,
+                             np.zeros(no), c.n0_lap)
+        solved = fluid & ~surface & ~Dir[:no]
+        rhs = np.where(solved[:, None], b, 0.0)[rows]
+        with self.timers.phase("solve"):
+            sol, its = self.balance_solver.solve(int(rows.sum()), A[0], A[1], A[2], rhs,
+                                                 same_layout=False)
+        self.balance_iterations.append(its)
+        lam = np.zeros((no, c.dim))
+        lam[rows] = sol
+        lam[~solved] = 0.0
+        Lam, Pmin = self._exchange(halo, lam, pmin)
+        with self.timers.phase("operators"):
+            return ops.gradient_balanced(Xs, P, Pmin, Lam, ptr, idx, no, use, c.re_n,
+                                         c.re_lap, c.kernel, c.n0, fluid,
+                                         s.gradient_stabiliser)
 
     def _regularisation(self, halo, Xs, sptr, sidx, no, u_new, K, use, fluid, surface, dt):
         """Position change of the regularisation (method.md section 5, cause 2)."""
@@ -377,6 +413,7 @@ class Stepper:
                                          same_layout=not self.layout_changed)
         self.layout_changed = False
         self.ppe_iterations.append(its)
+        self._ppe_pairs = (w_lap, ptr, idx, Unk, Dir, rows, surface)
         pres = np.zeros(no)
         pres[rows] = sol
         pres[~free] = 0.0

@@ -460,3 +460,66 @@ def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rh
         if sw > 0.0:
             out[i] = swp / sw
     return out
+
+
+@numba.njit(cache=True)
+def pair_imbalance(x, indptr, indices, nrows, use, re, kernel, rows):
+    """b_i = sum_j r_ij / |r_ij|^2 w_ij over neighbours with use[j] within re (rows[i]):
+    the zeroth moment that a pair-symmetric gradient multiplies by 2 P_i."""
+    dim = x.shape[1]
+    b = np.zeros((nrows, dim))
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = dist2(x, i, j)
+            w = weight(np.sqrt(r2), re, kernel)
+            s = w / (r2 if r2 > 0.0 else 1.0)
+            for a in range(dim):
+                b[i, a] += s * (x[j, a] - x[i, a])
+    return b
+
+
+@numba.njit(cache=True)
+def gradient_balanced(x, p, pmin, lam, indptr, indices, nrows, use, re_n, re_lap, kernel, n0,
+                      rows, stabiliser):
+    """A momentum-conserving gradient without the pair form's 2 P_i error (scheme.gradient
+    = balanced):
+
+        <grad P>_i = d/n0 sum_j [ (P_i + P_j) G_ij
+                                  + stabiliser (P_i + P_j - P_hat_i - P_hat_j) r_ij/|r_ij|^2 w_ij ],
+        G_ij = r_ij/|r_ij|^2 w_ij + w_lap,ij (lam_j - lam_i),
+
+    w_ij = w(|r_ij|, re_n), w_lap,ij = w(|r_ij|, re_lap).  Every pair term is
+    antisymmetric for any lam and P_hat.  With lam from the graph Laplacian
+    sum_j w_lap,ij (lam_j - lam_i) = -b_i (:func:`pair_imbalance`), sum_j G_ij = 0 and the
+    first part is the difference form d/n0 sum_j (P_j - P_i) G_ij: exact for a linear field
+    on the perfect lattice (lam = 0 there), with no error proportional to P itself.  The
+    second part is eq. 12 (zero on a linear field on the lattice): the repulsion that
+    keeps close pairs apart (without it the still tank is unstable).  ``pmin`` (P_hat)
+    and ``lam`` (N, d) are needed for ghosts too; rows with ``rows[i]``, zero elsewhere.
+    """
+    dim = x.shape[1]
+    g = np.zeros((nrows, dim))
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = dist2(x, i, j)
+            r = np.sqrt(r2)
+            s = p[i] + p[j]
+            # exact zeros beyond the radii; the same w_lap as the PPE's pairs
+            wn = weight(r, re_n, kernel) / (r2 if r2 > 0.0 else 1.0)
+            wn *= s + stabiliser * (s - pmin[i] - pmin[j])
+            wl = s * weight(r, re_lap, kernel)
+            for a in range(dim):
+                g[i, a] += wn * (x[j, a] - x[i, a]) + wl * (lam[j, a] - lam[i, a])
+        for a in range(dim):
+            g[i, a] *= dim / n0
+    return g

@@ -57,9 +57,10 @@ class PressureSolver:
     for every solve.
     """
 
-    def __init__(self, comm, prefix="ppe_", options=None, reuse=1):
+    def __init__(self, comm, prefix="ppe_", options=None, reuse=1, what="pressure"):
         from petsc4py import PETSc
         self.PETSc = PETSc
+        self.what = what           # named in error messages
         self.comm = comm
         self.prefix = prefix
         self.reuse = max(1, int(reuse))
@@ -111,44 +112,56 @@ class PressureSolver:
     def solve(self, n_local, indptr, cols, vals, rhs, guess=None, same_layout=False):
         """Solve A p = rhs; returns (p local part, iterations).  Raises SolverError.
 
+        ``rhs`` (n_local,) or (n_local, k): k right-hand sides share one matrix and one
+        preconditioner set-up (p has the same shape; iterations are the sum).
         ``same_layout``: every rank has the same rows as at the previous solve (decided
         collectively by the caller); only then may the preconditioner be reused.
         """
         PETSc = self.PETSc
+        rhs = np.asarray(rhs)
+        columns = rhs.reshape(len(rhs), -1)
+        guesses = None if guess is None else np.asarray(guess).reshape(len(rhs), -1)
         A = self.matrix(n_local, indptr, cols, vals)
         N = A.getSize()[0]
         if N == 0:
             A.destroy()
-            return np.zeros(0), 0
+            return np.zeros(rhs.shape), 0
         b = A.createVecLeft()
-        b.array[:] = rhs
         x = A.createVecRight()
-        try:
-            ksp = self._ksp_for(A, N, same_layout)
-            ksp.setInitialGuessNonzero(guess is not None)
-            if guess is not None:
-                x.array[:] = guess
-            ksp.solve(b, x)
-        except PETSc.Error as e:
-            # raised on every rank of the KSP's communicator (PETSc errors in KSPSolve
-            # are collective for the set-up and the iteration)
-            self.close()
-            A.destroy(); b.destroy(); x.destroy()
-            raise SolverError(f"pressure solve failed in PETSc (error code {e.ierr}) with "
-                              f"{N} unknowns; try another -{self.prefix}pc_type or "
-                              f"-{self.prefix}ksp_type") from None
-        reason = ksp.getConvergedReason()
-        its = ksp.getIterationNumber()
-        out = x.array.copy()
+        out = np.empty(columns.shape)
+        its = 0
+        for k in range(columns.shape[1]):
+            b.array[:] = columns[:, k]
+            try:
+                if k == 0:
+                    ksp = self._ksp_for(A, N, same_layout)
+                ksp.setInitialGuessNonzero(guesses is not None)
+                if guesses is not None:
+                    x.array[:] = guesses[:, k]
+                ksp.solve(b, x)
+            except PETSc.Error as e:
+                # raised on every rank of the KSP's communicator (PETSc errors in KSPSolve
+                # are collective for the set-up and the iteration)
+                self.close()
+                A.destroy(); b.destroy(); x.destroy()
+                raise SolverError(f"{self.what} solve failed in PETSc (error code {e.ierr}) "
+                                  f"with {N} unknowns; try another -{self.prefix}pc_type or "
+                                  f"-{self.prefix}ksp_type") from None
+            reason = ksp.getConvergedReason()
+            its_k = ksp.getIterationNumber()
+            its += its_k
+            out[:, k] = x.array
+            if reason < 0:
+                self.close()
+                A.destroy(); b.destroy(); x.destroy()
+                raise SolverError(f"{self.what} solve did not converge: "
+                                  f"{self._reasons.get(reason, reason)} after {its_k} "
+                                  f"iterations ({N} unknowns); try -{self.prefix}ksp_monitor "
+                                  f"or another -{self.prefix}pc_type")
         if self.reuse == 1:
             self.close()
         A.destroy(); b.destroy(); x.destroy()
-        if reason < 0:
-            self.close()
-            raise SolverError(f"pressure solve did not converge: {self._reasons.get(reason, reason)} "
-                              f"after {its} iterations ({N} unknowns); try -{self.prefix}ksp_monitor "
-                              f"or another -{self.prefix}pc_type")
-        return out, its
+        return out.reshape(rhs.shape), its
 
     def close(self):
         """Destroy the kept KSP (if any)."""

@@ -59,7 +59,12 @@ class Run:
         parts = initial_particles(case, self.dist)
         self.solver = PressureSolver(self.dist.comm_for_petsc(), case.solver.prefix,
                                      case.solver.options, case.solver.reuse_preconditioner)
-        self.stepper = Stepper(case, self.dist, self.solver, parts)
+        # scheme.gradient = balanced: its correction's graph Laplacian has a solver of its
+        # own (options -bal_*; the correction needs no more than 4 digits)
+        self.balance_solver = (PressureSolver(self.dist.comm_for_petsc(), "bal_",
+                                              {"ksp_rtol": 1.0e-4}, what="balanced-gradient")
+                               if case.scheme.gradient == "balanced" else None)
+        self.stepper = Stepper(case, self.dist, self.solver, parts, self.balance_solver)
         self.n_initial = {KIND_NAMES[k]: self.dist.sum(int((parts.kind == k).sum()))
                           for k in KIND_NAMES}
         self.status = "not started"
@@ -175,7 +180,7 @@ class Run:
         # the slabs balance work (1 + neighbour candidates per particle, last step)
         work = dist.bcast(dist.gather(float(st.work.sum()) if len(st.work) == st.parts.n else 0.0))
         its = st.ppe_iterations
-        return {
+        out = {
             "case": self.case.name,
             "status": self.status,
             "ranks": dist.size,
@@ -199,6 +204,11 @@ class Run:
             "lattice": {"n0": st.c.n0, "n0_lap": st.c.n0_lap, "lambda": st.c.lam},
             "machine": {"python": platform.python_version(), "host_cpus": os.cpu_count()},
         }
+        if self.balance_solver is not None:
+            bi = st.balance_iterations
+            out["balance_iterations"] = {"mean": float(np.mean(bi)) if bi else 0.0,
+                                         "max": int(max(bi)) if bi else 0}
+        return out
 
     def _write_summary(self):
         s = self.summary()

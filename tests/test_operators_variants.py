@@ -74,6 +74,39 @@ def gradient_cmps_np(x, p, nrows, use, re, kernel, n0, rows, pmin):
     return g
 
 
+def pair_imbalance_np(x, nrows, use, re, kernel, rows):
+    """b_i = sum_j r_ij / |r_ij|^2 w_ij."""
+    rij, r2, w = neighbour_weights(x, nrows, use, re, kernel)
+    s = np.zeros_like(w)
+    s[w > 0] = w[w > 0] / r2[w > 0]
+    b = np.einsum("ij,ijb->ib", s, rij)
+    b[~rows] = 0.0
+    return b
+
+
+def gradient_balanced_np(x, p, pmin, lam, nrows, use, kernel, n0, rows, stab):
+    """d/n0 sum_j [(P_i + P_j) G_ij + stab (P_i + P_j - P_hat_i - P_hat_j) r_ij/r^2 w_ij],
+    G_ij = r_ij/r^2 w(re_n) + w(re_lap) (lam_j - lam_i)."""
+    s = p[:nrows, None] + p[None, :]
+    g = gradient_cmps_np(x, p, nrows, use, RE_N, kernel, n0, rows, 0.0 * p)
+    g += stab * gradient_cmps_np(x, p, nrows, use, RE_N, kernel, n0, rows, pmin)
+    _, _, wl = neighbour_weights(x, nrows, use, RE_LAP, kernel)
+    g += x.shape[1] / n0 * np.einsum("ij,ijb->ib", s * wl, lam[None, :, :] - lam[:nrows, None, :])
+    g[~rows] = 0.0
+    return g
+
+
+def balancing_lam_np(x, solved, kernel):
+    """lam with sum_j w_lap,ij (lam_j - lam_i) = -b_i on the solved rows, 0 elsewhere (dense)."""
+    n = len(x)
+    _, _, wl = neighbour_weights(x, n, np.ones(n, bool), RE_LAP, kernel)
+    lap = wl - np.diag(wl.sum(axis=1))
+    b = pair_imbalance_np(x, n, np.ones(n, bool), RE_N, kernel, solved)
+    lam = np.zeros_like(x)
+    lam[solved] = np.linalg.solve(lap[np.ix_(solved, solved)], -b[solved])
+    return lam
+
+
 def smoothing_np(x, u, nrows, use, re, kernel, n0, rows):
     """sum_j (u_j - u_i) w_ij / n0 (XSPH, Monaghan & Kos 1999)."""
     _, _, w = neighbour_weights(x, nrows, use, re, kernel)
@@ -337,6 +370,88 @@ def test_gradient_cmps_conserves_momentum(kernel):
     assert np.abs(g.sum(axis=0)).max() < 1e-12 * scale.max()
     scale_o = np.abs(go).sum(axis=0)
     assert np.abs(go.sum(axis=0)).max() > 1e-2 * scale_o.max()
+
+
+# ---------------------------------------------------------------------------
+# pair_imbalance and gradient_balanced (scheme.gradient = balanced)
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_gradient_balanced_matches_twin(x2, kernel):
+    rng = np.random.default_rng(41)
+    n = len(x2)
+    p = rng.uniform(0.0, 1000.0, n)
+    use, rows = masks(n, NROWS, 42)
+    n0 = n0_of(2, kernel)
+    ptr, idx = nlist(x2, NROWS, RE_LAP)
+    b = operators.pair_imbalance(x2, ptr, idx, NROWS, use, RE_N, kernel, rows)
+    want = pair_imbalance_np(x2, NROWS, use, RE_N, kernel, rows)
+    np.testing.assert_allclose(b, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
+    # lam and P_hat are needed for ghosts too: arbitrary arrays check the formula
+    lam = rng.normal(size=x2.shape) * 10.0
+    pmin = p - rng.uniform(0.0, 300.0, n)
+    for stab in (0.0, 0.25):
+        got = operators.gradient_balanced(x2, p, pmin, lam, ptr, idx, NROWS, use, RE_N, RE_LAP,
+                                          kernel, n0, rows, stab)
+        want = gradient_balanced_np(x2, p, pmin, lam, NROWS, use, kernel, n0, rows, stab)
+        np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10 * np.abs(want).max())
+        assert (got[~rows] == 0).all()
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_gradient_balanced_conserves_momentum_for_any_lam(kernel):
+    x, p, ones = symmetric_cluster(43)
+    n0 = n0_of(2, kernel)
+    lam = np.random.default_rng(44).normal(size=x.shape) * 10.0
+    ptr, idx = nlist(x, len(x), RE_LAP)
+    pmin = operators.local_minimum(x, p, ptr, idx, len(x), ones, RE_N)
+    g = operators.gradient_balanced(x, p, pmin, lam, ptr, idx, len(x), ones, RE_N, RE_LAP,
+                                    kernel, n0, ones, 0.25)
+    assert np.abs(g.sum(axis=0)).max() < 1e-12 * np.abs(g).sum(axis=0).max()
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_gradient_balanced_removes_the_pair_forms_pressure_error(kernel):
+    # on a disordered cloud the pair form (symmetric) is off by 2 P_i b_i; with lam from
+    # the graph Laplacian the pair vectors sum to zero on every solved row, so a constant
+    # pressure exerts no force there and a linear field is read as well as by the
+    # difference form (P_j - P_i), not 25-55 rho g off
+    x = jittered((11, 11), seed=45, jitter=0.15)
+    n = len(x)
+    ones = np.ones(n, np.bool_)
+    centre = x.mean(axis=0)
+    solved = np.abs(x - centre).max(axis=1) < 3.5 * L0      # the rows with a full stencil
+    lam = balancing_lam_np(x, solved, kernel)
+    n0 = n0_of(2, kernel)
+    ptr, idx = nlist(x, n, RE_LAP)
+    zero = np.zeros(n)
+    const = np.full(n, 3.0e3)
+    g = operators.gradient_balanced(x, const, const, lam, ptr, idx, n, ones, RE_N, RE_LAP,
+                                    kernel, n0, solved, 0.0)
+    sym = operators.gradient_cmps(x, const, ptr, idx, n, ones, RE_N, kernel, n0, solved, zero)
+    assert np.abs(g[solved]).max() < 1e-9 * np.abs(sym[solved]).max()
+    rhog = 1000.0 * 9.81
+    assert np.abs(sym[solved]).max() > 20.0 * rhog     # 2 P b: about 45 rho g here
+    p = 3.0e3 - rhog * x[:, 1]
+    g = operators.gradient_balanced(x, p, p, lam, ptr, idx, n, ones, RE_N, RE_LAP,
+                                    kernel, n0, solved, 0.0)
+    sym = operators.gradient_cmps(x, p, ptr, idx, n, ones, RE_N, kernel, n0, solved, zero)
+    # the difference form d/n0 sum_j (P_j - P_i) r_ij/r^2 w_ij, whose error is the first
+    # moment's disorder alone (about 0.2-0.35 rho g at this jitter; eq. 4 with its P_hat: 1.2-2.2)
+    b = operators.pair_imbalance(x, ptr, idx, n, ones, RE_N, kernel, solved)
+    diff = sym - 2.0 * p[:, None] * b * 2.0 / n0
+
+    def err(v):
+        return np.abs(v[solved] - [0.0, -rhog]).max() / rhog
+    assert err(g) < 1.25 * err(diff) and err(sym) > 20.0 * err(g)
+    # on the perfect lattice lam = 0 and the balanced gradient is the exact difference form
+    x, c, p, rhog = hydrostatic_lattice()
+    ones = np.ones(len(x), np.bool_)
+    ptr, idx = nlist(x, len(x), RE_LAP)
+    pmin = operators.local_minimum(x, p, ptr, idx, len(x), ones, RE_N)
+    g = operators.gradient_balanced(x, p, pmin, np.zeros_like(x), ptr, idx, len(x), ones,
+                                    RE_N, RE_LAP, kernel, n0_of(2, kernel), ones, 0.25)
+    assert g[c, 1] / -rhog == pytest.approx(1.0, rel=1e-9)
+    assert abs(g[c, 0]) < 1e-9 * rhog
 
 
 # ---------------------------------------------------------------------------

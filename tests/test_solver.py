@@ -85,3 +85,27 @@ def test_reused_preconditioner_gives_the_same_pressure(comm):
     assert (runs[1][0] == runs[4][0]).all()
     scale = np.abs(runs[1][1]).max()
     assert np.abs(runs[1][1] - runs[4][1]).max() < 1e-6 * scale
+
+
+def test_several_right_hand_sides_share_one_setup(comm):
+    # solve(rhs (n, k)) is k solves with one matrix and one preconditioner: the same answers
+    # as k separate solves (the balanced gradient's two components use it)
+    if comm.size > 1:
+        pytest.skip("a one-rank matrix")
+    n = 50
+    ptr, cols, vals = [0], [], []
+    for i in range(n):                      # 1D Laplacian + identity, SPD
+        for j, v in ((i - 1, -1.0), (i, 3.0), (i + 1, -1.0)):
+            if 0 <= j < n:
+                cols.append(j)
+                vals.append(v)
+        ptr.append(len(cols))
+    ptr, cols, vals = np.array(ptr), np.array(cols), np.array(vals)
+    rhs = np.random.default_rng(3).normal(size=(n, 2))
+    solver = PressureSolver(comm, "multi_", {"ksp_rtol": 1e-12})
+    both, its = solver.solve(n, ptr, cols, vals, rhs)
+    assert both.shape == (n, 2) and solver.setups == 1 and its > 0
+    for k in range(2):
+        one, _ = solver.solve(n, ptr, cols, vals, rhs[:, k])
+        np.testing.assert_allclose(both[:, k], one, rtol=1e-10, atol=1e-12)
+    assert solver.setups == 3

@@ -28,7 +28,10 @@ STEPS = 20
 def make(case, comm, keep=False):
     dist = Distributor(comm, axis=case.parallel.axis)
     parts = initial_particles(case, dist)
-    st = Stepper(case, dist, PressureSolver(comm, case.solver.prefix, case.solver.options), parts)
+    balance = (PressureSolver(comm, "invbal_", {"ksp_rtol": 1e-12})
+               if case.scheme.gradient == "balanced" else None)
+    st = Stepper(case, dist, PressureSolver(comm, case.solver.prefix, case.solver.options), parts,
+                 balance)
     st.keep_system = keep
     return st
 
@@ -74,7 +77,18 @@ def case():
     return from_dict(raw)
 
 
-def test_rank_invariance_after_20_steps(case, comm):
+@pytest.fixture(scope="module")
+def balanced_case():
+    # the improved scheme with the balanced gradient: its second (graph-Laplacian) solve
+    # and the lam / P_hat ghosts must not depend on the split either
+    raw = small_tank(width=0.3, depth=0.15, preset="improved", gradient="balanced")
+    raw["solver"] = {"prefix": "inv_", "options": {"ksp_rtol": 1e-12}}
+    return from_dict(raw)
+
+
+@pytest.mark.parametrize("which", ["original", "balanced"])
+def test_rank_invariance_after_20_steps(which, case, balanced_case, comm):
+    case = case if which == "original" else balanced_case
     st = make(case, comm)
     for _ in range(STEPS):
         st.step()
