@@ -68,12 +68,13 @@ monitors:
     reference: martin_moyce_1952_front_n2_2_table2.csv
     scale: 0.146
   - name: height             # residual column height at the left wall: highest fluid
-    type: extent             # particle centre within 2 l0 of it, plus l0/2 [m]
-    axis: 1
-    band_axis: 0
-    band_from: 0.0
-    band: 2.0
+    type: extent             # particle centre within 2 l0 of it connected to the floor
+    axis: 1                  # (no empty stretch over 1.5 l0: splash falling back near
+    band_axis: 0             # the wall is not the column's top), plus l0/2 [m]; without
+    band_from: 0.0           # the gap rule the 4 mm run to 2.5 s read a droplet at T ~ 7:
+    band: 2.0                # RMS error 0.545, with it 0.020 (8 mm: 0.030 either way)
     origin: 0.0
+    gap: 1.5
     particle_radius: true
     reference: martin_moyce_1952_height_n2_2_table6.csv
     scale: 0.146

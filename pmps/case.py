@@ -277,6 +277,10 @@ SCHEMA = {
                              "(a wall surface) [m]."),
             "band": Key("float+", 2.0, "extent: width of the band, in units of l0."),
             "origin": Key("float", 0.0, "extent: the value is measured from this coordinate [m]."),
+            "gap": Key("float0+", 0.0, "extent: when > 0, only particles connected to `origin` "
+                       "count: walking up from origin through the band's particles, an empty "
+                       "stretch longer than gap l0 ends the walk (a splash droplet above the "
+                       "column is not its top); 0: the largest coordinate in the band."),
             "particle_radius": Key("bool", False, "extent: add l0/2, the half-width a "
                                    "particle stands for, to the furthest particle centre."),
             "reference": Key("str", None, "Reference data to plot against (a file of "
@@ -439,6 +443,7 @@ class Monitor:
     band_from: float
     band: float
     origin: float
+    gap: float
     particle_radius: bool
     reference: str | None
     scale: float | None

@@ -17,7 +17,7 @@ import pytest
 from helpers import small_tank
 from pmps.analysis import high_pass_rms, monitor_reference_error
 from pmps.case import from_dict
-from pmps.monitors import WallLines, monitor_values
+from pmps.monitors import WallLines, connected_extent, monitor_values
 from pmps.particles import FLUID, WALL, Particles
 from pmps.references import DATA
 
@@ -34,6 +34,12 @@ class SerialDist:
 
     def sum(self, v):
         return np.array(v, copy=True) if isinstance(v, np.ndarray) else v
+
+    def gather(self, obj):
+        return [obj]
+
+    def bcast(self, obj):
+        return obj
 
 
 class OtherRankDist(SerialDist):
@@ -115,6 +121,31 @@ def test_extent_is_the_maximum_over_ranks():
     # and one further than the other rank's wins
     v = monitor_values(case, particles([[0.18, 0.01]], [FLUID]), None, 1.0, OtherRankDist(0.17))
     assert v[0] == pytest.approx(0.18 + 0.5 * L0, abs=1e-15)
+
+
+def test_connected_extent_stops_at_the_first_long_gap():
+    # a column from the floor to 0.30 in steps of l0, then a droplet at 0.40
+    col = np.arange(0.005, 0.301, 0.01)
+    v = np.concatenate([col, [0.40]])
+    assert connected_extent(v, 0.0, 1.5 * L0) == pytest.approx(0.295)
+    assert connected_extent(v[::-1], 0.0, 1.5 * L0) == pytest.approx(0.295)   # any order
+    assert connected_extent(v, 0.0, 15 * L0) == pytest.approx(0.40)           # gap bridged
+    # nothing within gap of the origin: no column
+    assert connected_extent(np.array([0.05, 0.06]), 0.0, 1.5 * L0) == -np.inf
+    assert connected_extent(np.zeros(0), 0.0, 1.5 * L0) == -np.inf
+    # a particle a little behind the origin still starts the walk
+    assert connected_extent(np.array([-0.004, 0.01]), 0.0, 1.5 * L0) == pytest.approx(0.01)
+
+
+def test_extent_with_gap_drops_a_detached_droplet():
+    mons = [dict(name="height", type="extent", axis=1, band=2.0, particle_radius=True),
+            dict(name="height_c", type="extent", axis=1, band=2.0, particle_radius=True,
+                 gap=1.5)]
+    case = monitor_case(monitors=mons)
+    x = [[0.005, y] for y in np.arange(0.005, 0.101, 0.01)] + [[0.012, 0.25]]
+    v = monitor_values(case, particles(x, [FLUID] * len(x)), None, 1.0, SerialDist())
+    assert v[0] == pytest.approx(0.25 + 0.5 * L0)          # the droplet
+    assert v[1] == pytest.approx(0.095 + 0.5 * L0)         # the column's top
 
 
 # ---------------------------------------------------------------------------
