@@ -521,6 +521,7 @@ def dam_metrics(res, noise_end=0.4):
         m["probes"] = pr
     s = res.summary
     m["penetration"] = (s.get("wall_penetration") or {}).get("max_count")
+    m["reflections"] = s.get("wall_reflections")
     m["lost"] = s.get("particles_left_domain")
     res.metrics.update(m)
     return m
@@ -1185,14 +1186,21 @@ def sec_stress(b):
             lost_txt = f"{lost} (fluid {ini.get('fluid', 0)} → {fin.get('fluid', 0)})"
         else:
             lost_txt = f(lost, "d")
+        first = s.get("particles_left_domain_first") or []
+        if first:
+            # where the first one left: the domain's top, over a wall, ...
+            t0, _, x0, _ = first[0]
+            lost_txt += f"; first at t = {t0:.3g} s, x = (" + ", ".join(f"{c:.3g}" for c in x0) + ")"
         rows.append([label, r.status_cell(), f(r.steps, "d"), r.wall_cell(),
                      f(m.get("ke_first"), ".3g"), f(m.get("ke_second"), ".3g"),
                      f(m.get("ke_ratio"), ".3g"), f(m.get("penetration"), "d"),
-                     f(m.get("density_drift"), ".4f"), lost_txt])
+                     f(m.get("reflections"), "d"), f(m.get("density_drift"), ".4f"), lost_txt])
     txt = [
         "## Stress tests\n",
         "Default (improved) preset, 2 ranks. Kinetic energy KE = 0.5 ρ l0² Σ|u|² over "
         "fluid particles (kind 0), computed from the state.h5 frames [J per metre of depth]; "
+        "'wall reflections': fluid particles put back through a wall surface by "
+        "scheme.wall_reflection (summary.json). "
         "'KE drift' = max KE over the second half of the run / max over the first half "
         "(bounded: ≲ 1 for a tank at rest; a dam break's surge peaks early, so < 1 there). "
         "Volume drift = max |n*/n0 − 1| of the `density` monitor (added to the tank cases "
@@ -1200,7 +1208,7 @@ def sec_stress(b):
         "uses `--set walls.0.upper=[0.2,0.5] --set fluid.0.upper=[0.2,0.4] "
         "--set domain.upper=[0.26,0.6] --set probes.0.position=[0.1,0.0]`.\n",
         table(["run", "status", "steps", "wall [s]", "KE max 1st half", "KE max 2nd half",
-               "KE drift", "max wall pen.", "volume drift", "lost"], rows),
+               "KE drift", "max wall pen.", "wall reflections", "volume drift", "lost"], rows),
     ]
     txt.append(footnotes([r for _, r in runs]))
     plt = _plt()

@@ -220,6 +220,11 @@ SCHEMA = {
                              "collision_distance that approach each other exchange momentum."),
             "collision_distance": Key("float+", 0.5, "Collision distance, in units of l0."),
             "restitution": Key("float0+", 0.2, "Coefficient of restitution of the collision model."),
+            "wall_reflection": Key("bool", True, "Safeguard (2D): a fluid particle that crossed a "
+                                   "wall surface by less than 0.75 l0 in a step is mirrored "
+                                   "back through it and loses its velocity into the wall "
+                                   "(summary.json 'wall_reflections' counts them; water "
+                                   "spilling over a wall's free end is left alone)."),
         },
         "The numerical scheme and its safeguards (method.md sections 2-5, 8). Keys shown "
         "with default None take it from the preset.",
@@ -383,6 +388,7 @@ class Scheme:
     collision: bool
     collision_distance: float
     restitution: float
+    wall_reflection: bool
 
 
 # The two coherent starting points; any key given in the case file wins.

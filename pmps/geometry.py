@@ -137,6 +137,68 @@ def _distance_to_segments(x, a, b):
     return best, arg
 
 
+class WallSurfaces:
+    """Every wall surface of a case as one list of segments, for :meth:`reflect`."""
+
+    def __init__(self, case: Case):
+        a, b, nout, free_a, free_b = [], [], [], [], []
+        for w in case.walls:
+            line = wall_polyline(w)
+            sa, sb = line.segments()
+            a.append(sa)
+            b.append(sb)
+            nout.append(line.outward_normals())
+            k = np.arange(len(sa))
+            free_a.append((k == 0) & (not line.closed))
+            free_b.append((k == len(sa) - 1) & (not line.closed))
+        cat = (lambda v, w: np.ascontiguousarray(np.concatenate(v)) if v else np.zeros(w))
+        self.a, self.b, self.nout = cat(a, (0, 2)), cat(b, (0, 2)), cat(nout, (0, 2))
+        self.free_a, self.free_b = cat(free_a, 0).astype(bool), cat(free_b, 0).astype(bool)
+
+    def reflect(self, x, u, rows, depth):
+        """Put back the points (rows) that crossed a wall surface by less than ``depth``
+        [m]: a point on the dry side is mirrored through its nearest surface point and
+        loses its velocity into the wall.  Points beyond a free end of an open wall
+        (water spilling over its top) are left alone.  In place; returns the count."""
+        if len(self.a) == 0:
+            return 0
+        return _reflect(x, u, rows, self.a, self.b, self.nout, self.free_a, self.free_b,
+                        float(depth))
+
+
+@numba.njit(cache=True)
+def _reflect(x, u, rows, a, b, nout, free_a, free_b, depth):
+    count = 0
+    for i in range(x.shape[0]):
+        if not rows[i]:
+            continue
+        best, kb, tb = np.inf, -1, 0.0
+        for k in range(a.shape[0]):
+            tx, ty = b[k, 0] - a[k, 0], b[k, 1] - a[k, 1]
+            t = ((x[i, 0] - a[k, 0]) * tx + (x[i, 1] - a[k, 1]) * ty) / (tx * tx + ty * ty)
+            t = min(max(t, 0.0), 1.0)
+            dx, dy = x[i, 0] - (a[k, 0] + t * tx), x[i, 1] - (a[k, 1] + t * ty)
+            d = np.sqrt(dx * dx + dy * dy)
+            if d < best:
+                best, kb, tb = d, k, t
+        if kb < 0 or best >= depth or best == 0.0:
+            continue
+        k = kb
+        fx, fy = a[k, 0] + tb * (b[k, 0] - a[k, 0]), a[k, 1] + tb * (b[k, 1] - a[k, 1])
+        side = (x[i, 0] - fx) * nout[k, 0] + (x[i, 1] - fy) * nout[k, 1]
+        if side <= 0.0 or (tb == 0.0 and free_a[k]) or (tb == 1.0 and free_b[k]):
+            continue
+        # the unit vector from the point to its nearest surface point: into the fluid
+        ex, ey = (fx - x[i, 0]) / best, (fy - x[i, 1]) / best
+        x[i, 0], x[i, 1] = 2.0 * fx - x[i, 0], 2.0 * fy - x[i, 1]
+        un = u[i, 0] * ex + u[i, 1] * ey
+        if un < 0.0:
+            u[i, 0] -= un * ex
+            u[i, 1] -= un * ey
+        count += 1
+    return count
+
+
 def fluid_block(lower, upper, l0) -> np.ndarray:
     """Lattice points at cell centres of spacing l0 in the box lower..upper, from its lower
     corner: floor(L/l0) points along a side of length L."""

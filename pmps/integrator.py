@@ -16,6 +16,7 @@ import numpy as np
 
 from . import operators as ops
 from .case import Case
+from .geometry import WallSurfaces
 from .kernels import KERNELS, lattice_constants
 from .neighbours import VerletLists, cell_order, max_displacement
 from .particles import DUMMY, FLUID, Particles
@@ -115,6 +116,10 @@ class Stepper:
         self.n_star = np.zeros(parts.n)
         self.work = np.zeros(0)    # 1 + neighbour candidates of each owned particle (last step)
         self.wall_beta = np.array([w.beta for w in case.walls] or [0.5])
+        # scheme.wall_reflection (2D walls): particles put back through a wall surface
+        self.wall_surfaces = (WallSurfaces(case) if case.scheme.wall_reflection
+                              and case.dim == 2 and case.walls else None)
+        self.wall_reflections = 0      # on this rank
 
     # -- helpers -----------------------------------------------------------
     def _exchange(self, halo, *owned):
@@ -234,6 +239,10 @@ class Stepper:
         # 7. particle regularisation (moves positions only)
         x_new += self._regularisation(halo, Xs, sptr, sidx, no, u_new, K, in_lap_all,
                                       fluid, surface, dt)
+        if self.wall_surfaces is not None:
+            with self.timers.phase("operators"):
+                self.wall_reflections += self.wall_surfaces.reflect(x_new, u_new, fluid,
+                                                                    0.75 * c.l0)
         p.u, p.x, p.p, p.surface = u_new, x_new, pres, surface
         self.n_star = n_star
         self.extra_searches += verlet.fresh_searches

@@ -192,6 +192,7 @@ class Run:
             "particles_left_domain": st.left_domain,
             "particles_left_domain_first": st.escaped,
             "wall_penetration": self.penetration,
+            "wall_reflections": dist.sum(int(st.wall_reflections)),
             "ppe_iterations": {"mean": float(np.mean(its)) if its else 0.0,
                                "max": int(max(its)) if its else 0, "per_step": its},
             "phase_time_s": phases,

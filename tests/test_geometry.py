@@ -289,3 +289,52 @@ def test_distance_to_segments_matches_brute_force():
     dd = np.linalg.norm(x[:, None, None, :] - pts[None], axis=-1).min(axis=2)  # (300, 4)
     np.testing.assert_allclose(d, dd.min(axis=1), atol=1e-4)
     np.testing.assert_array_equal(k, dd.argmin(axis=1))
+
+
+# ---------------------------------------------------------------------------
+# WallSurfaces.reflect (scheme.wall_reflection)
+# ---------------------------------------------------------------------------
+def test_reflect_puts_crossed_particles_back_and_leaves_the_rest():
+    # open tank: left wall x = 0 (top y = 0.2), floor y = 0, right wall x = 0.2
+    case = from_dict(tank([{"type": "rectangle", "lower": [0.0, 0.0], "upper": [0.2, 0.2],
+                            "open_top": True}]))
+    walls = geometry.WallSurfaces(case)
+    x = np.array([[0.10, -0.002],    # 0.2 l0 behind the floor, moving down: put back
+                  [0.10, -0.009],    # 0.9 l0 behind it: deeper than 0.75 l0, left alone
+                  [-0.001, 0.203],   # over the left wall's free top end: spilling, left alone
+                  [0.05, 0.05],      # in the water
+                  [0.203, 0.05],     # 0.3 l0 behind the right wall, moving back in: put back
+                  [-0.002, -0.002],  # behind the bottom-left corner: through the corner
+                  [0.10, -0.002]])   # not a row (wall particle): left alone
+    u = np.array([[0.3, -1.0], [0.0, -1.0], [-1.0, 0.0], [0.0, -1.0], [-0.5, 0.2],
+                  [-1.0, -1.0], [0.0, -1.0]])
+    rows = np.array([True] * 6 + [False])
+    x1, u1 = x.copy(), u.copy()
+    n = walls.reflect(x1, u1, rows, 0.75 * L0)
+    assert n == 3
+    np.testing.assert_allclose(x1[0], [0.10, 0.002], atol=1e-15)
+    np.testing.assert_allclose(u1[0], [0.3, 0.0], atol=1e-15)       # into-wall part removed
+    np.testing.assert_allclose(x1[4], [0.197, 0.05], atol=1e-15)
+    np.testing.assert_allclose(u1[4], [-0.5, 0.2], atol=1e-15)      # already moving away: kept
+    np.testing.assert_allclose(x1[5], [0.002, 0.002], atol=1e-15)
+    np.testing.assert_allclose(u1[5], [0.0, 0.0], atol=1e-15)
+    for i in (1, 2, 3, 6):
+        assert (x1[i] == x[i]).all() and (u1[i] == u[i]).all()
+
+
+def test_reflect_around_a_closed_obstacle():
+    # a square block [0.08, 0.12]^2 in the water, fluid outside (polyline, fluid on the left
+    # when travelling clockwise)
+    block = {"type": "polyline", "points": [[0.08, 0.08], [0.08, 0.12], [0.12, 0.12],
+                                            [0.12, 0.08], [0.08, 0.08]]}
+    raw = tank([{"type": "rectangle", "lower": [0.0, 0.0], "upper": [0.2, 0.2],
+                 "open_top": True}, block],
+               fluid=[{"lower": [0.0, 0.0], "upper": [0.2, 0.06]}])
+    walls = geometry.WallSurfaces(from_dict(raw))
+    x = np.array([[0.1, 0.122], [0.1, 0.118], [0.1, 0.1]])   # outside, 0.2 l0 in, deep inside
+    u = np.array([[0.0, -1.0], [0.0, -1.0], [0.0, -1.0]])
+    n = walls.reflect(x, u, np.ones(3, bool), 0.75 * L0)
+    assert n == 1
+    np.testing.assert_allclose(x[1], [0.1, 0.122], atol=1e-15)
+    np.testing.assert_allclose(u[1], [0.0, 0.0], atol=1e-15)
+    assert (x[0] == [0.1, 0.122]).all() and (x[2] == [0.1, 0.1]).all()
