@@ -29,15 +29,15 @@ physics:
   gravity: [0.0, -9.81]
 scheme:
   preset: improved           # or original; any scheme key here overrides the preset
-  # Violent flow: without the clamp, wave breaking (t ~ 0.85 s) gives bursts of tension
-  # (down to -8 kPa) that dominate the probe noise.  Measured with the earlier improved
-  # default (section 9's combination, README 'Schemes') at l0 = 8 mm to 1 s, one rank:
-  # clamp off / on: front RMS error 0.115 / 0.089 a, probe B high-pass RMS 0.088 /
-  # 0.066 rho g 2a (the original scheme: 0.245 a, 0.148).
+  # Violent flow needs both safeguards (measured with this default, 2 ranks, to 2.5 s;
+  # front RMS to the wall impact, residual height, probe B high-pass RMS over 2.5 s):
+  # - without the collision model the 4 mm run blows up at t = 0.97 s and the 8 mm one
+  #   throws a particle out of the domain (B 0.089 instead of 0.031 rho g 2a);
+  #   without both, they blow up at 0.79 s (4 mm) and 1.74 s (8 mm);
+  # - without the clamp both finish, but wave breaking brings bursts of tension: 8 mm
+  #   front 0.234 / 0.196 a, height 0.052 / 0.030, B 0.042 / 0.031 (off / on);
+  #   4 mm 0.204 / 0.215 a, 0.052 / 0.020, 0.046 / 0.031.
   clamp_negative: true
-  # Collisions stop the rare particle that a pressure spike throws out of the water
-  # (8 mm, to 2.5 s: off, one particle left the domain at 7.9 m/s at t = 2.2 s; on, none;
-  # front 0.089 / 0.087 a, probe B high-pass RMS over 2.5 s 0.087 / 0.048 rho g 2a).
   collision: true
 time:
   end: 2.5
