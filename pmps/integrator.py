@@ -288,7 +288,10 @@ class Stepper:
         c, s = self.c, self.case.scheme
         w_lap, ptr, idx, Unk, Dir, rows, surface = self._ppe_pairs
         with self.timers.phase("operators"):
-            b = ops.pair_imbalance(Xs, sptr, sidx, no, use, c.re_n, c.kernel, fluid)
+            # b_i = sum_j r_ij/|r_ij|^2 w_ij: eq. 12's pair form with P = 1, P_hat = 0
+            ones = np.ones(len(Xs))
+            b = ops.gradient_cmps(Xs, ones, sptr, sidx, no, use, c.re_n, c.kernel, c.n0, fluid,
+                                  0.0 * ones) * (c.n0 / (2.0 * c.dim))
             pmin = ops.local_minimum(Xs, P, sptr, sidx, no, use, c.re_n)
         with self.timers.phase("assembly"):
             # the same rows as the PPE; walls and the surface are Dirichlet rows (lam = 0)

@@ -463,27 +463,6 @@ def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rh
 
 
 @numba.njit(cache=True)
-def pair_imbalance(x, indptr, indices, nrows, use, re, kernel, rows):
-    """b_i = sum_j r_ij / |r_ij|^2 w_ij over neighbours with use[j] within re (rows[i]):
-    the zeroth moment that a pair-symmetric gradient multiplies by 2 P_i."""
-    dim = x.shape[1]
-    b = np.zeros((nrows, dim))
-    for i in range(nrows):
-        if not rows[i]:
-            continue
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            if not use[j]:
-                continue
-            r2 = dist2(x, i, j)
-            w = weight(np.sqrt(r2), re, kernel)
-            s = w / (r2 if r2 > 0.0 else 1.0)
-            for a in range(dim):
-                b[i, a] += s * (x[j, a] - x[i, a])
-    return b
-
-
-@numba.njit(cache=True)
 def gradient_balanced(x, p, pmin, lam, indptr, indices, nrows, use, re_n, re_lap, kernel, n0,
                       rows, stabiliser):
     """A momentum-conserving gradient without the pair form's 2 P_i error (scheme.gradient
@@ -495,9 +474,10 @@ def gradient_balanced(x, p, pmin, lam, indptr, indices, nrows, use, re_n, re_lap
 
     w_ij = w(|r_ij|, re_n), w_lap,ij = w(|r_ij|, re_lap).  Every pair term is
     antisymmetric for any lam and P_hat.  With lam from the graph Laplacian
-    sum_j w_lap,ij (lam_j - lam_i) = -b_i (:func:`pair_imbalance`), sum_j G_ij = 0 and the
+    sum_j w_lap,ij (lam_j - lam_i) = -b_i, b_i = sum_j r_ij/|r_ij|^2 w_ij, sum_j G_ij = 0 and the
     first part is the difference form d/n0 sum_j (P_j - P_i) G_ij: exact for a linear field
-    on the perfect lattice (lam = 0 there), with no error proportional to P itself.  The
+    on the perfect lattice (lam = 0 there), with no error proportional to P itself
+    (b_i = n0/(2d) times :func:`gradient_cmps` of P = 1 with P_hat = 0).  The
     second part is eq. 12 (zero on a linear field on the lattice): the repulsion that
     keeps close pairs apart (without it the still tank is unstable).  ``pmin`` (P_hat)
     and ``lam`` (N, d) are needed for ghosts too; rows with ``rows[i]``, zero elsewhere.

@@ -373,7 +373,7 @@ def test_gradient_cmps_conserves_momentum(kernel):
 
 
 # ---------------------------------------------------------------------------
-# pair_imbalance and gradient_balanced (scheme.gradient = balanced)
+# gradient_balanced (scheme.gradient = balanced)
 # ---------------------------------------------------------------------------
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_gradient_balanced_matches_twin(x2, kernel):
@@ -383,9 +383,6 @@ def test_gradient_balanced_matches_twin(x2, kernel):
     use, rows = masks(n, NROWS, 42)
     n0 = n0_of(2, kernel)
     ptr, idx = nlist(x2, NROWS, RE_LAP)
-    b = operators.pair_imbalance(x2, ptr, idx, NROWS, use, RE_N, kernel, rows)
-    want = pair_imbalance_np(x2, NROWS, use, RE_N, kernel, rows)
-    np.testing.assert_allclose(b, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
     # lam and P_hat are needed for ghosts too: arbitrary arrays check the formula
     lam = rng.normal(size=x2.shape) * 10.0
     pmin = p - rng.uniform(0.0, 300.0, n)
@@ -437,7 +434,7 @@ def test_gradient_balanced_removes_the_pair_forms_pressure_error(kernel):
     sym = operators.gradient_cmps(x, p, ptr, idx, n, ones, RE_N, kernel, n0, solved, zero)
     # the difference form d/n0 sum_j (P_j - P_i) r_ij/r^2 w_ij, whose error is the first
     # moment's disorder alone (about 0.2-0.35 rho g at this jitter; eq. 4 with its P_hat: 1.2-2.2)
-    b = operators.pair_imbalance(x, ptr, idx, n, ones, RE_N, kernel, solved)
+    b = pair_imbalance_np(x, n, ones, RE_N, kernel, solved)
     diff = sym - 2.0 * p[:, None] * b * 2.0 / n0
 
     def err(v):
