@@ -1268,11 +1268,13 @@ def sec_summary(b, elapsed):
                      + (f"; failed: {', '.join(blown)}" if blown else ""))
     sv = getattr(b, "solver", None)
     if sv:
-        its = []
-        for l0 in b.S["solver_hydro_l0"]:
-            r = sv.get((f"tank_{tag(l0)}", 0))
-            its.append(f"{mm(l0)} mm {f((r.summary.get('ppe_iterations') or {}).get('mean') if r and r.ok else None, '.1f')}")
-        lines.append("- BoomerAMG mean iterations per step (tank): " + ", ".join(its))
+        # set 1 is BoomerAMG forced (set 0, the default, switches from ICC to AMG by size)
+        for k, what in ((1, "BoomerAMG (forced)"), (0, "the default solver")):
+            its = []
+            for l0 in b.S["solver_hydro_l0"]:
+                r = sv.get((f"tank_{tag(l0)}", k))
+                its.append(f"{mm(l0)} mm {f((r.summary.get('ppe_iterations') or {}).get('mean') if r and r.ok else None, '.1f')}")
+            lines.append(f"- {what}, mean iterations per step (tank): " + ", ".join(its))
     sc = getattr(b, "scaling", None)
     if sc and sc[1].ok and sc[2].ok:
         sp = sc[1].wall / sc[2].wall

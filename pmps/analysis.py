@@ -96,6 +96,31 @@ def monitor_reference_error(run_dir, case_dict, name, z_max=None, g=9.81):
             "reference": ref.file}
 
 
+def floor_pressure_ratio(run_dir, probe, x, l0, window, floor=0.0, rho=1000.0, g=9.81,
+                         gap=1.5):
+    """A floor probe against the water above it, both averaged over ``window`` (t0, t1):
+    mean of the probe's pressure / (rho g mean depth), the depth at each frame being the
+    top of the water column within l0 of ``x`` (along axis 0) connected to the floor at
+    height ``floor`` (no empty stretch over ``gap`` l0; plus l0/2), from the state.h5
+    frames.  Sloshing
+    water is not at rest, so only a time mean can be compared with hydrostatics.
+    Returns (ratio, mean pressure [Pa], mean depth [m])."""
+    from .monitors import connected_extent
+    pr = read_probes(run_dir)
+    t = pr["time"]
+    sel = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    depths = []
+    for f in read_frames(os.path.join(run_dir, "state.h5")):
+        if window[0] - 1e-9 <= f["time"] <= window[1] + 1e-9:
+            fl = f["kind"] == FLUID
+            col = fl & (np.abs(f["position"][:, 0] - x) < l0)
+            top = connected_extent(f["position"][col, -1], floor, gap * l0)
+            depths.append(top + 0.5 * l0 - floor)
+    depth = float(np.mean(depths)) if depths else float("nan")
+    p = float(pr[probe][sel].mean())
+    return p / (rho * g * depth), p, depth
+
+
 def high_pass_rms(t, v, window):
     """RMS of v minus its running mean over ``window`` seconds (pressure noise of a probe)."""
     t, v = np.asarray(t), np.asarray(v)

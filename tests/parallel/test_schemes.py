@@ -6,10 +6,13 @@ Each test runs both schemes on the ranks it has (1 in the serial pass, 2 under
 Hydrostatic tank (cases/hydrostatic.yaml, l0 = 10 mm, 2 s), relative to rho g H:
 probe A's mean and standard deviation over t in [0.5, 2] s, and the RMS deviation of
 all fluid pressures from rho g (H - y) at t = 2 s.  Dam break (cases/dam_break.yaml,
-l0 = 8 mm, 1 s): RMS front error against Martin & Moyce Table 2 (unshifted, points
-up to Z = 3.9, before the front meets the far wall at Z = 4), the high-pass RMS of
+l0 = 8 mm, improved to 2.5 s, original to 1 s): RMS front error against Martin & Moyce
+Table 2 (unshifted, points up to Z = 3.9, before the front meets the far wall at Z = 4),
+the high-pass RMS of
 probe B (fluctuation about its 0.02 s running mean) over t <= 0.8 s, the interior mean
-number density, wall penetrations and the particle count.
+number density, wall penetrations and the particle count; for the improved scheme
+probe B's mean over the last sloshing period against rho g times the mean depth above
+it.
 """
 import json
 
@@ -17,7 +20,8 @@ import numpy as np
 import pytest
 import yaml
 
-from pmps.analysis import high_pass_rms, hydrostatic_figures, monitor_reference_error, read_probes
+from pmps.analysis import (floor_pressure_ratio, high_pass_rms, hydrostatic_figures,
+                           monitor_reference_error, read_probes)
 from pmps.case import load
 from pmps.parallel import Distributor
 from pmps.run import Run
@@ -129,8 +133,10 @@ def dam_break(comm, tmp_path_factory):
     if comm.size > 2:
         pytest.skip("the dam break is checked on 1 and 2 ranks")
     tmp = _shared_dir(comm, tmp_path_factory, "dam")
-    outs = {p: _run(comm, tmp, "dam_break.yaml", p, ["time.end=1.0"])
-            for p in ("original", "improved")}
+    # the improved scheme to the case's 2.5 s (the floor pressure once the water has
+    # settled somewhat), the original to 1 s
+    outs = {p: _run(comm, tmp, "dam_break.yaml", p, [f"time.end={end}"])
+            for p, end in (("original", 1.0), ("improved", 2.5))}
 
     def figures():
         f = {}
@@ -146,16 +152,30 @@ def dam_break(comm, tmp_path_factory):
                         density_min=float(np.nanmin(dens)), density_max=float(np.nanmax(dens)),
                         penetration=s["wall_penetration"]["max_count"],
                         fluid=(s["particles_initial"]["fluid"], s["particles_final"]["fluid"]),
-                        left=s["particles_left_domain"], front_hist=pr["front"].tolist())
-        print(f"\ndam break, l0 = 8 mm, to t = 1 s, {comm.size} rank(s):")
+                        left=s["particles_left_domain"], front_hist=pr["front"].tolist(),
+                        end=float(pr["time"][-1]))
+        # the water still sloshes at 2.5 s (the depth at x = a/2 swings between 0.05 and
+        # 0.09 m within 0.5 s), so average over one period of the tank's fundamental mode,
+        # T = 2 L / sqrt(g h), h = fluid area / L, ending at 2.5 s
+        fluid = f["improved"]["fluid"][1]
+        depth = fluid * 0.008 ** 2 / 0.584
+        period = 2 * 0.584 / np.sqrt(9.81 * depth)
+        f["improved"]["floor"] = floor_pressure_ratio(outs["improved"], "B", 0.073, 0.008,
+                                                      (2.5 - period, 2.5)) + (period,)
+        print(f"\ndam break, l0 = 8 mm, {comm.size} rank(s):")
         for p, v in f.items():
             fr = v["front"]
             print(f"  {p:9s} front RMS error {fr['rms']:.3f} a unshifted ({fr['points']} points of "
                   f"{fr['reference']}; mean {fr['mean_signed']:+.3f} a; best shift dT = "
                   f"{fr['best_shift']:+.3f} gives {fr['rms_best_shift']:.3f} a)  probe B high-pass "
-                  f"RMS {v['b_noise']:.4f} rho g 2a for t <= 0.8 s ({v['b_noise_all']:.4f} to 1 s)  interior n/n0 in [{v['density_min']:.4f}, "
+                  f"RMS {v['b_noise']:.4f} rho g 2a for t <= 0.8 s ({v['b_noise_all']:.4f} to "
+                  f"{v['end']:.2g} s)  interior n/n0 in [{v['density_min']:.4f}, "
                   f"{v['density_max']:.4f}]  wall penetrations {v['penetration']}  fluid "
                   f"{v['fluid'][0]} -> {v['fluid'][1]}")
+        r, pb, h, period = f["improved"]["floor"]
+        print(f"  improved, t in [{2.5 - period:.2f}, 2.5] s (one sloshing period): probe B mean "
+              f"{pb:.0f} Pa, rho g (mean depth {h:.4f} m at x = a/2) {RHO_G * h:.0f} Pa: "
+              f"ratio {r:.3f}")
         return f
     return _shared(comm, figures)
 
@@ -178,6 +198,14 @@ def test_dam_break_volume_and_particles_conserved(dam_break):
     imp = dam_break["improved"]
     assert imp["fluid"][0] == imp["fluid"][1] and imp["left"] == 0, (imp["fluid"], imp["left"])
     assert 0.99 <= imp["density_min"] and imp["density_max"] <= 1.01, imp
+
+
+def test_dam_break_floor_pressure_close_to_hydrostatic_late(dam_break):
+    """By t = 2.5 s the water still sloshes: probe B's time mean over the last sloshing
+    period (1.4 s) against rho g times the time mean of the water depth above it.
+    Measured on 2 ranks: 0.954 (4 mm: 1.045); over the last 0.5 s alone 1.061, the depth
+    then rising as a wave arrives: hydrostatic only on average, so within 10 %."""
+    assert abs(dam_break["improved"]["floor"][0] - 1.0) < 0.1, dam_break["improved"]["floor"]
 
 
 def test_dam_break_no_fluid_enters_a_wall(dam_break):
