@@ -281,11 +281,13 @@ def test_gradient_cmps_matches_twin(x2, kernel):
     np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
 
 
-def hydrostatic_lattice():
-    """A perfect 11 x 11 lattice with P = c - rho g y, and its centre index."""
+def hydrostatic_lattice(radius=RE_N):
+    """A perfect 11 x 11 lattice with P = c - rho g y: (x, its centre index, P, rho g,
+    all-True mask, neighbour lists within ``radius``)."""
     x, c = perfect_lattice(2, 5, (0.3, 0.2))
     rho, g = 1000.0, 9.81
-    return x, c, 2.0e3 - rho * g * x[:, 1], rho * g
+    return (x, c, 2.0e3 - rho * g * x[:, 1], rho * g, np.ones(len(x), np.bool_),
+            nlist(x, len(x), radius))
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
@@ -295,10 +297,8 @@ def test_gradient_cmps_no_force_on_hydrostatic_field(kernel):
     # particle whose +2 l0 neighbour exists (the highest point within re_n = 2.1 l0), so
     # P_i + P_j - P_hat_i - P_hat_j = 4 rho g l0 for every pair around the centre: a constant,
     # whose sum_j r_ij / r^2 w vanishes by symmetry.  This documents the flaw.
-    x, c, p, rhog = hydrostatic_lattice()
+    x, c, p, rhog, ones, (ptr, idx) = hydrostatic_lattice()
     n0 = n0_of(2, kernel)
-    ones = np.ones(len(x), np.bool_)
-    ptr, idx = nlist(x, len(x), RE_N)
     pmin = operators.local_minimum(x, p, ptr, idx, len(x), ones, RE_N)
     # the shift is the same 2 rho g l0 at the centre and at each of its neighbours
     near = [c] + list(idx[ptr[c]:ptr[c + 1]])
@@ -316,10 +316,8 @@ def test_gradient_symmetric_reads_a_lattice_but_not_a_disordered_cloud(kernel):
     # scheme.gradient = symmetric: eq. 12 without P_hat, s_ij = P_i + P_j (gradient_cmps with
     # P_hat = 0).  It is momentum-conserving (the test below holds for any P_hat) and reads a
     # hydrostatic field exactly on the perfect lattice, where sum_j r_ij/r^2 w_ij = 0 ...
-    x, c, p, rhog = hydrostatic_lattice()
+    x, c, p, rhog, ones, (ptr, idx) = hydrostatic_lattice()
     n0 = n0_of(2, kernel)
-    ones = np.ones(len(x), np.bool_)
-    ptr, idx = nlist(x, len(x), RE_N)
     zero = np.zeros(len(x))
     g = operators.gradient_cmps(x, p, ptr, idx, len(x), ones, RE_N, kernel, n0, ones, zero)
     assert g[c, 1] / -rhog == pytest.approx(1.0, rel=1e-9)
@@ -441,9 +439,7 @@ def test_gradient_balanced_removes_the_pair_forms_pressure_error(kernel):
         return np.abs(v[solved] - [0.0, -rhog]).max() / rhog
     assert err(g) < 1.25 * err(diff) and err(sym) > 20.0 * err(g)
     # on the perfect lattice lam = 0 and the balanced gradient is the exact difference form
-    x, c, p, rhog = hydrostatic_lattice()
-    ones = np.ones(len(x), np.bool_)
-    ptr, idx = nlist(x, len(x), RE_LAP)
+    x, c, p, rhog, ones, (ptr, idx) = hydrostatic_lattice(RE_LAP)
     pmin = operators.local_minimum(x, p, ptr, idx, len(x), ones, RE_N)
     g = operators.gradient_balanced(x, p, pmin, np.zeros_like(x), ptr, idx, len(x), ones,
                                     RE_N, RE_LAP, kernel, n0_of(2, kernel), ones, 0.25)
