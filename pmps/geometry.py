@@ -175,7 +175,10 @@ def _reflect(x, u, rows, a, b, nout, free_a, free_b, depth):
         best, kb, tb = np.inf, -1, 0.0
         for k in range(a.shape[0]):
             tx, ty = b[k, 0] - a[k, 0], b[k, 1] - a[k, 1]
-            t = ((x[i, 0] - a[k, 0]) * tx + (x[i, 1] - a[k, 1]) * ty) / (tx * tx + ty * ty)
+            tt = tx * tx + ty * ty
+            if tt == 0.0:         # a repeated vertex: no segment
+                continue
+            t = ((x[i, 0] - a[k, 0]) * tx + (x[i, 1] - a[k, 1]) * ty) / tt
             t = min(max(t, 0.0), 1.0)
             dx, dy = x[i, 0] - (a[k, 0] + t * tx), x[i, 1] - (a[k, 1] + t * ty)
             d = np.sqrt(dx * dx + dy * dy)
