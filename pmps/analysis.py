@@ -102,8 +102,8 @@ def floor_pressure_ratio(run_dir, probe, x, l0, window, floor=0.0, rho=1000.0, g
     mean of the probe's pressure / (rho g mean depth), the depth at each frame being the
     top of the water column within l0 of ``x`` (along axis 0) connected to the floor at
     height ``floor`` (no empty stretch over ``gap`` l0; plus l0/2), from the state.h5
-    frames.  Sloshing
-    water is not at rest, so only a time mean can be compared with hydrostatics.
+    frames.  Sloshing water is not at rest, so only a time mean can be compared with
+    hydrostatics.
     Returns (ratio, mean pressure [Pa], mean depth [m])."""
     from .monitors import connected_extent
     pr = read_probes(run_dir)

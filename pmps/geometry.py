@@ -141,6 +141,8 @@ class WallSurfaces:
     """Every wall surface of a case as one list of segments, for :meth:`reflect`."""
 
     def __init__(self, case: Case):
+        # (the case rejects a polyline point that repeats the one before it: no segment
+        # has zero length)
         a, b, nout, free_a, free_b = [], [], [], [], []
         for w in case.walls:
             line = wall_polyline(w)
@@ -162,44 +164,24 @@ class WallSurfaces:
         (water spilling over its top) are left alone.  In place; returns the count."""
         if len(self.a) == 0:
             return 0
-        return _reflect(x, u, rows, self.a, self.b, self.nout, self.free_a, self.free_b,
-                        float(depth))
-
-
-@numba.njit(cache=True)
-def _reflect(x, u, rows, a, b, nout, free_a, free_b, depth):
-    count = 0
-    for i in range(x.shape[0]):
-        if not rows[i]:
-            continue
-        best, kb, tb = np.inf, -1, 0.0
-        for k in range(a.shape[0]):
-            tx, ty = b[k, 0] - a[k, 0], b[k, 1] - a[k, 1]
-            tt = tx * tx + ty * ty
-            if tt == 0.0:         # a repeated vertex: no segment
-                continue
-            t = ((x[i, 0] - a[k, 0]) * tx + (x[i, 1] - a[k, 1]) * ty) / tt
-            t = min(max(t, 0.0), 1.0)
-            dx, dy = x[i, 0] - (a[k, 0] + t * tx), x[i, 1] - (a[k, 1] + t * ty)
-            d = np.sqrt(dx * dx + dy * dy)
-            if d < best:
-                best, kb, tb = d, k, t
-        if kb < 0 or best >= depth or best == 0.0:
-            continue
-        k = kb
-        fx, fy = a[k, 0] + tb * (b[k, 0] - a[k, 0]), a[k, 1] + tb * (b[k, 1] - a[k, 1])
-        side = (x[i, 0] - fx) * nout[k, 0] + (x[i, 1] - fy) * nout[k, 1]
-        if side <= 0.0 or (tb == 0.0 and free_a[k]) or (tb == 1.0 and free_b[k]):
-            continue
-        # the unit vector from the point to its nearest surface point: into the fluid
-        ex, ey = (fx - x[i, 0]) / best, (fy - x[i, 1]) / best
-        x[i, 0], x[i, 1] = 2.0 * fx - x[i, 0], 2.0 * fy - x[i, 1]
-        un = u[i, 0] * ex + u[i, 1] * ey
-        if un < 0.0:
-            u[i, 0] -= un * ex
-            u[i, 1] -= un * ey
-        count += 1
-    return count
+        idx = np.flatnonzero(rows)
+        d, seg = distance_to_segments(x[idx], self.a, self.b)
+        near = (d > 0) & (d < depth)
+        if not near.any():
+            return 0
+        i, k = idx[near], seg[near]
+        a, t = self.a[k], self.b[k] - self.a[k]
+        s = np.clip(np.einsum("ij,ij->i", x[i] - a, t) / np.einsum("ij,ij->i", t, t), 0.0, 1.0)
+        foot = a + s[:, None] * t
+        dry = np.einsum("ij,ij->i", x[i] - foot, self.nout[k]) > 0
+        dry &= ~((s == 0.0) & self.free_a[k]) & ~((s == 1.0) & self.free_b[k])
+        i, foot = i[dry], foot[dry]
+        e = foot - x[i]
+        e /= np.linalg.norm(e, axis=1)[:, None]       # from the point into the fluid
+        x[i] = 2.0 * foot - x[i]
+        un = np.minimum(np.einsum("ij,ij->i", u[i], e), 0.0)
+        u[i] -= un[:, None] * e
+        return len(i)
 
 
 def fluid_block(lower, upper, l0) -> np.ndarray:

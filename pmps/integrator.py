@@ -279,25 +279,22 @@ class Stepper:
                                      fluid, Pmin)
 
     def _gradient_balanced(self, halo, Xs, sptr, sidx, no, P, use, fluid, K):
-        """scheme.gradient = balanced (operators.gradient_balanced): the pair form
-        (P_i + P_j) G_ij with G_ij = r_ij/|r_ij|^2 w_ij + w_lap,ij (lam_j - lam_i), where
-        lam (one vector per particle) solves the graph Laplacian of the PPE's pairs,
-        sum_j w_lap,ij (lam_j - lam_i) = -sum_j r_ij/|r_ij|^2 w_ij, on the solved fluid
-        rows, lam = 0 on walls and the free surface: then sum_j G_ij = 0 there, so the pair
-        form's 2 P_i sum_j G_ij error is gone while every pair term stays antisymmetric."""
+        """scheme.gradient = balanced (operators.gradient_balanced).  lam (one vector per
+        particle) solves the graph Laplacian
+        of the PPE's pairs, sum_j w_lap,ij (lam_j - lam_i) = -b_i with b_i = sum_j
+        r_ij/|r_ij|^2 w_ij, on the solved fluid rows, lam = 0 on walls and the free surface:
+        there the corrected pair vectors sum to zero, so the pair form's 2 P_i b_i error is
+        gone while every pair term stays antisymmetric."""
         c, s = self.c, self.case.scheme
         w_lap, ptr, idx, Unk, Dir, rows, surface = self._ppe_pairs
+        b = self._pair_imbalance(Xs, sptr, sidx, no, use, fluid) * (c.n0 / c.dim)
         with self.timers.phase("operators"):
-            # b_i = sum_j r_ij/|r_ij|^2 w_ij: eq. 12's pair form with P = 1, P_hat = 0
-            ones = np.ones(len(Xs))
-            b = ops.gradient_cmps(Xs, ones, sptr, sidx, no, use, c.re_n, c.kernel, c.n0, fluid,
-                                  0.0 * ones) * (c.n0 / (2.0 * c.dim))
             pmin = ops.local_minimum(Xs, P, sptr, sidx, no, use, c.re_n)
         with self.timers.phase("assembly"):
             # the same rows as the PPE; walls and the surface are Dirichlet rows (lam = 0)
             A = ops.ppe_rows(w_lap, ptr, idx, no, Unk, Dir | (K != FLUID), use, 1.0,
                              np.zeros(no), c.n0_lap)
-        solved = fluid & ~surface & ~Dir[:no]
+        solved = fluid & ~surface
         rhs = np.where(solved[:, None], b, 0.0)[rows]
         with self.timers.phase("solve"):
             sol, its = self.balance_solver.solve(int(rows.sum()), A[0], A[1], A[2], rhs,
@@ -308,9 +305,19 @@ class Stepper:
         lam[~solved] = 0.0
         Lam, Pmin = self._exchange(halo, lam, pmin)
         with self.timers.phase("operators"):
-            return ops.gradient_balanced(Xs, P, Pmin, Lam, ptr, idx, no, use, c.re_n,
-                                         c.re_lap, c.kernel, c.n0, fluid,
+            return ops.gradient_balanced(Xs, P, Pmin, Lam, sptr, sidx, ptr, idx, no, use,
+                                         c.re_n, c.re_lap, c.kernel, c.n0, fluid,
                                          s.gradient_stabiliser)
+
+    def _pair_imbalance(self, Xs, sptr, sidx, no, use, rows):
+        """d/n0 sum_j r_ij/|r_ij|^2 w_ij (re_n) for the given rows: the gradient of the
+        particle concentration (shifting), the zeroth moment of the pair form (balanced);
+        eq. 12's pair form with P = 1 and P_hat = 0, halved."""
+        c = self.c
+        with self.timers.phase("operators"):
+            ones = np.ones(len(Xs))
+            return 0.5 * ops.gradient_cmps(Xs, ones, sptr, sidx, no, use, c.re_n, c.kernel,
+                                           c.n0, rows, 0.0 * ones)
 
     def _regularisation(self, halo, Xs, sptr, sidx, no, u_new, K, use, fluid, surface, dt):
         """Position change of the regularisation (method.md section 5, cause 2)."""
@@ -326,11 +333,8 @@ class Stepper:
             if not s.shifting_near_surface:
                 (S,) = self._exchange(halo, surface)
                 rows &= ~ops.any_neighbour(Xs, sptr, sidx, no, S & (K == FLUID), c.re_n)
+            grad_c = self._pair_imbalance(Xs, sptr, sidx, no, use, rows)
             with self.timers.phase("operators"):
-                ones = np.ones(len(Xs))
-                # grad C = d/n0 sum_j r_ij/|r_ij|^2 w_ij: eq. 12's pair form with P = 1, P_hat = 0
-                grad_c = 0.5 * ops.gradient_cmps(Xs, ones, sptr, sidx, no, use, c.re_n,
-                                                 c.kernel, c.n0, rows, 0.0 * ones)
                 dr = -s.shifting_coefficient * c.l0 ** 2 * grad_c
                 if s.shifting_max > 0:
                     cap = s.shifting_max * c.l0
@@ -425,6 +429,7 @@ class Stepper:
                                          same_layout=not self.layout_changed)
         self.layout_changed = False
         self.ppe_iterations.append(its)
+        # the balanced gradient's graph Laplacian is built on the same pairs and rows
         self._ppe_pairs = (w_lap, ptr, idx, Unk, Dir, rows, surface)
         pres = np.zeros(no)
         pres[rows] = sol

@@ -463,24 +463,15 @@ def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rh
 
 
 @numba.njit(cache=True)
-def gradient_balanced(x, p, pmin, lam, indptr, indices, nrows, use, re_n, re_lap, kernel, n0,
-                      rows, stabiliser):
-    """A momentum-conserving gradient without the pair form's 2 P_i error (scheme.gradient
-    = balanced):
+def pair_correction(x, p, lam, indptr, indices, nrows, use, re, kernel, n0, rows):
+    """d/n0 sum_j (P_i + P_j) w(|r_ij|, re) (lam_j - lam_i): the pair form on the pair
+    vectors w_ij (lam_j - lam_i), antisymmetric for any lam (N, d, ghosts included).
 
-        <grad P>_i = d/n0 sum_j [ (P_i + P_j) G_ij
-                                  + stabiliser (P_i + P_j - P_hat_i - P_hat_j) r_ij/|r_ij|^2 w_ij ],
-        G_ij = r_ij/|r_ij|^2 w_ij + w_lap,ij (lam_j - lam_i),
-
-    w_ij = w(|r_ij|, re_n), w_lap,ij = w(|r_ij|, re_lap).  Every pair term is
-    antisymmetric for any lam and P_hat.  With lam from the graph Laplacian
-    sum_j w_lap,ij (lam_j - lam_i) = -b_i, b_i = sum_j r_ij/|r_ij|^2 w_ij, sum_j G_ij = 0 and the
-    first part is the difference form d/n0 sum_j (P_j - P_i) G_ij: exact for a linear field
-    on the perfect lattice (lam = 0 there), with no error proportional to P itself
-    (b_i = n0/(2d) times :func:`gradient_cmps` of P = 1 with P_hat = 0).  The
-    second part is eq. 12 (zero on a linear field on the lattice): the repulsion that
-    keeps close pairs apart (without it the still tank is unstable).  ``pmin`` (P_hat)
-    and ``lam`` (N, d) are needed for ghosts too; rows with ``rows[i]``, zero elsewhere.
+    scheme.gradient = balanced adds it to eq. 12 (:func:`gradient_cmps`) with lam solving
+    the graph Laplacian sum_j w_lap,ij (lam_j - lam_i) = -sum_j r_ij/|r_ij|^2 w_ij, so that
+    the pair vectors r_ij/|r_ij|^2 w_ij + w_lap,ij (lam_j - lam_i) sum to zero on each
+    solved row: the pair form's 2 P_i error is gone, momentum still conserved.  Rows with
+    ``rows[i]``, zero elsewhere; the same w as the PPE's pairs when re = re_lap.
     """
     dim = x.shape[1]
     g = np.zeros((nrows, dim))
@@ -491,15 +482,27 @@ def gradient_balanced(x, p, pmin, lam, indptr, indices, nrows, use, re_n, re_lap
             j = indices[q]
             if not use[j]:
                 continue
-            r2 = dist2(x, i, j)
-            r = np.sqrt(r2)
-            s = p[i] + p[j]
-            # exact zeros beyond the radii; the same w_lap as the PPE's pairs
-            wn = weight(r, re_n, kernel) / (r2 if r2 > 0.0 else 1.0)
-            wn *= s + stabiliser * (s - pmin[i] - pmin[j])
-            wl = s * weight(r, re_lap, kernel)
+            s = (p[i] + p[j]) * weight(np.sqrt(dist2(x, i, j)), re, kernel)
             for a in range(dim):
-                g[i, a] += wn * (x[j, a] - x[i, a]) + wl * (lam[j, a] - lam[i, a])
+                g[i, a] += s * (lam[j, a] - lam[i, a])
         for a in range(dim):
             g[i, a] *= dim / n0
     return g
+
+
+def gradient_balanced(x, p, pmin, lam, ptr_n, idx_n, ptr_lap, idx_lap, nrows, use, re_n, re_lap,
+                      kernel, n0, rows, stabiliser):
+    """scheme.gradient = balanced: a momentum-conserving gradient without the pair form's
+    2 P_i error,
+
+        d/n0 sum_j [ (P_i + P_j) G_ij + k (P_i + P_j - P_hat_i - P_hat_j) r_ij/|r_ij|^2 w_ij ],
+        G_ij = r_ij/|r_ij|^2 w_ij + w_lap,ij (lam_j - lam_i),  k = ``stabiliser``,
+
+    i.e. :func:`gradient_cmps` of (1 + k) P with P_hat scaled by k, plus
+    :func:`pair_correction`.  With lam from the graph Laplacian (see pair_correction) the
+    first part is the difference form d/n0 sum_j (P_j - P_i) G_ij, exact for a linear field
+    on the perfect lattice (lam = 0 there); the eq. 12 part (zero on a linear field on the
+    lattice) keeps close pairs apart.  Lists within re_n (ptr_n) and re_lap (ptr_lap)."""
+    return (gradient_cmps(x, (1.0 + stabiliser) * p, ptr_n, idx_n, nrows, use, re_n, kernel,
+                          n0, rows, stabiliser * pmin)
+            + pair_correction(x, p, lam, ptr_lap, idx_lap, nrows, use, re_lap, kernel, n0, rows))

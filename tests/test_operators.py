@@ -575,18 +575,23 @@ def test_gradient_matches_twin(x2, kernel):
     assert (g[~rows] == 0).all() and np.abs(g[rows]).min() > 0
 
 
+def linear_field_on_lattice(kernel):
+    """A perfect 9 x 9 lattice (centre c) with P = 2000 + b.x: (x, c, b, P, n0, the lists
+    within re_n, an all-True mask)."""
+    x, c = perfect_lattice(2, 4, (0.3, 0.2))
+    b = np.array([3.0e3, -9.81e3])
+    n0, _, _ = kernels.lattice_constants(2, L0, RE_N, RE_LAP, kernel)
+    ptr, idx = nlist(x, len(x), RE_N)
+    return x, c, b, 2.0e3 + x @ b, n0, ptr, idx, np.ones(len(x), dtype=np.bool_)
+
+
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_gradient_of_linear_field_on_lattice(kernel):
     # P = a + b.x: P_hat_i only shifts P by a constant, which sums to zero on a symmetric
     # lattice, and sum_j (b.r) r / r^2 w = b n0/d by the lattice's 90-degree symmetry.
     # So the d/n0 normalisation makes the original gradient EXACT on a perfect lattice:
     # measured factor 1 to ~3e-15, for both kernels.
-    x, c = perfect_lattice(2, 4, (0.3, 0.2))
-    b = np.array([3.0e3, -9.81e3])
-    p = 2.0e3 + x @ b
-    n0, _, _ = kernels.lattice_constants(2, L0, RE_N, RE_LAP, kernel)
-    ptr, idx = nlist(x, len(x), RE_N)
-    ones = np.ones(len(x), dtype=np.bool_)
+    x, c, b, p, n0, ptr, idx, ones = linear_field_on_lattice(kernel)
     g = operators.gradient_original(x, p, ptr, idx, len(x), ones, RE_N, kernel, n0, ones)
     want = gradient_np(x, p, len(x), ones, RE_N, kernel, n0, ones)
     np.testing.assert_allclose(g[c], want[c], rtol=1e-12)
@@ -717,12 +722,7 @@ def test_gradient_corrected_matches_twin(x2, x3, kernel, dim):
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_gradient_corrected_is_eq4_on_perfect_lattice_and_exact_without_p_hat(kernel):
     # C_i = I on the perfect lattice, so the corrected gradient is eq. 4 there
-    x, c = perfect_lattice(2, 4, (0.3, 0.2))
-    b = np.array([3.0e3, -9.81e3])
-    p = 2.0e3 + x @ b
-    n0, _, _ = kernels.lattice_constants(2, L0, RE_N, RE_LAP, kernel)
-    ptr, idx = nlist(x, len(x), RE_N)
-    ones = np.ones(len(x), dtype=np.bool_)
+    x, c, b, p, n0, ptr, idx, ones = linear_field_on_lattice(kernel)
     g = operators.gradient_corrected(x, p, ptr, idx, len(x), ones, RE_N, kernel, n0, ones, 0.85)
     np.testing.assert_allclose(g[c], b, rtol=1e-9)
     # on a jittered cloud the linear part is exact: C_i^-1 sum (b.r) r/r^2 w = b, so the

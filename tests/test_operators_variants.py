@@ -260,22 +260,27 @@ def test_local_minimum_by_hand():
 # ---------------------------------------------------------------------------
 # gradient_cmps
 # ---------------------------------------------------------------------------
+def pressure_case(x, kernel, seed):
+    """Random pressures on x, masks (NROWS rows), n0, lists within re_lap, and a P_hat
+    for every point, ghosts included: an arbitrary array below P (not a minimum), which
+    checks a formula that takes P_hat as given.  Returns (rng, p, pmin, use, rows, n0,
+    ptr, idx)."""
+    rng = np.random.default_rng(seed)
+    p = rng.uniform(0.0, 1000.0, len(x))
+    use, rows = masks(len(x), NROWS, seed + 1)
+    pmin = p - rng.uniform(0.0, 300.0, len(x))
+    return (rng, p, pmin, use, rows, n0_of(2, kernel)) + nlist(x, NROWS, RE_LAP)
+
+
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_gradient_cmps_matches_twin(x2, kernel):
-    rng = np.random.default_rng(29)
-    n = len(x2)
-    p = rng.uniform(0.0, 1000.0, n)
-    use, rows = masks(n, NROWS, 30)
-    n0 = n0_of(2, kernel)
-    ptr, idx = nlist(x2, NROWS, RE_LAP)
-    # P_hat is needed for ghosts too: an arbitrary array (not a minimum) checks the formula
-    pmin = p - rng.uniform(0.0, 300.0, n)
+    rng, p, pmin, use, rows, n0, ptr, idx = pressure_case(x2, kernel, 29)
     got = operators.gradient_cmps(x2, p, ptr, idx, NROWS, use, RE_N, kernel, n0, rows, pmin)
     want = gradient_cmps_np(x2, p, NROWS, use, RE_N, kernel, n0, rows, pmin)
     np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
     assert (got[~rows] == 0).all() and np.abs(got[rows]).min() > 0
     # and with the P_hat of local_minimum (the way the integrator calls it)
-    pmin = local_minimum_np(x2, p, n, use, RE_N)
+    pmin = local_minimum_np(x2, p, len(x2), use, RE_N)
     got = operators.gradient_cmps(x2, p, ptr, idx, NROWS, use, RE_N, kernel, n0, rows, pmin)
     want = gradient_cmps_np(x2, p, NROWS, use, RE_N, kernel, n0, rows, pmin)
     np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
@@ -371,22 +376,15 @@ def test_gradient_cmps_conserves_momentum(kernel):
 
 
 # ---------------------------------------------------------------------------
-# gradient_balanced (scheme.gradient = balanced)
+# pair_correction and gradient_balanced (scheme.gradient = balanced)
 # ---------------------------------------------------------------------------
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_gradient_balanced_matches_twin(x2, kernel):
-    rng = np.random.default_rng(41)
-    n = len(x2)
-    p = rng.uniform(0.0, 1000.0, n)
-    use, rows = masks(n, NROWS, 42)
-    n0 = n0_of(2, kernel)
-    ptr, idx = nlist(x2, NROWS, RE_LAP)
-    # lam and P_hat are needed for ghosts too: arbitrary arrays check the formula
-    lam = rng.normal(size=x2.shape) * 10.0
-    pmin = p - rng.uniform(0.0, 300.0, n)
+    rng, p, pmin, use, rows, n0, ptr, idx = pressure_case(x2, kernel, 41)
+    lam = rng.normal(size=x2.shape) * 10.0      # for ghosts too, arbitrary like P_hat
     for stab in (0.0, 0.25):
-        got = operators.gradient_balanced(x2, p, pmin, lam, ptr, idx, NROWS, use, RE_N, RE_LAP,
-                                          kernel, n0, rows, stab)
+        got = operators.gradient_balanced(x2, p, pmin, lam, ptr, idx, ptr, idx, NROWS, use,
+                                          RE_N, RE_LAP, kernel, n0, rows, stab)
         want = gradient_balanced_np(x2, p, pmin, lam, NROWS, use, kernel, n0, rows, stab)
         np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10 * np.abs(want).max())
         assert (got[~rows] == 0).all()
@@ -399,8 +397,8 @@ def test_gradient_balanced_conserves_momentum_for_any_lam(kernel):
     lam = np.random.default_rng(44).normal(size=x.shape) * 10.0
     ptr, idx = nlist(x, len(x), RE_LAP)
     pmin = operators.local_minimum(x, p, ptr, idx, len(x), ones, RE_N)
-    g = operators.gradient_balanced(x, p, pmin, lam, ptr, idx, len(x), ones, RE_N, RE_LAP,
-                                    kernel, n0, ones, 0.25)
+    g = operators.gradient_balanced(x, p, pmin, lam, ptr, idx, ptr, idx, len(x), ones, RE_N,
+                                    RE_LAP, kernel, n0, ones, 0.25)
     assert np.abs(g.sum(axis=0)).max() < 1e-12 * np.abs(g).sum(axis=0).max()
 
 
@@ -420,14 +418,14 @@ def test_gradient_balanced_removes_the_pair_forms_pressure_error(kernel):
     ptr, idx = nlist(x, n, RE_LAP)
     zero = np.zeros(n)
     const = np.full(n, 3.0e3)
-    g = operators.gradient_balanced(x, const, const, lam, ptr, idx, n, ones, RE_N, RE_LAP,
-                                    kernel, n0, solved, 0.0)
+    g = operators.gradient_balanced(x, const, const, lam, ptr, idx, ptr, idx, n, ones, RE_N,
+                                    RE_LAP, kernel, n0, solved, 0.0)
     sym = operators.gradient_cmps(x, const, ptr, idx, n, ones, RE_N, kernel, n0, solved, zero)
     assert np.abs(g[solved]).max() < 1e-9 * np.abs(sym[solved]).max()
     rhog = 1000.0 * 9.81
     assert np.abs(sym[solved]).max() > 20.0 * rhog     # 2 P b: about 45 rho g here
     p = 3.0e3 - rhog * x[:, 1]
-    g = operators.gradient_balanced(x, p, p, lam, ptr, idx, n, ones, RE_N, RE_LAP,
+    g = operators.gradient_balanced(x, p, p, lam, ptr, idx, ptr, idx, n, ones, RE_N, RE_LAP,
                                     kernel, n0, solved, 0.0)
     sym = operators.gradient_cmps(x, p, ptr, idx, n, ones, RE_N, kernel, n0, solved, zero)
     # the difference form d/n0 sum_j (P_j - P_i) r_ij/r^2 w_ij, whose error is the first
@@ -441,8 +439,8 @@ def test_gradient_balanced_removes_the_pair_forms_pressure_error(kernel):
     # on the perfect lattice lam = 0 and the balanced gradient is the exact difference form
     x, c, p, rhog, ones, (ptr, idx) = hydrostatic_lattice(RE_LAP)
     pmin = operators.local_minimum(x, p, ptr, idx, len(x), ones, RE_N)
-    g = operators.gradient_balanced(x, p, pmin, np.zeros_like(x), ptr, idx, len(x), ones,
-                                    RE_N, RE_LAP, kernel, n0_of(2, kernel), ones, 0.25)
+    g = operators.gradient_balanced(x, p, pmin, np.zeros_like(x), ptr, idx, ptr, idx, len(x),
+                                    ones, RE_N, RE_LAP, kernel, n0_of(2, kernel), ones, 0.25)
     assert g[c, 1] / -rhog == pytest.approx(1.0, rel=1e-9)
     assert abs(g[c, 0]) < 1e-9 * rhog
 
