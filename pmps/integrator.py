@@ -188,7 +188,8 @@ class Stepper:
         with self.timers.phase("operators"):
             acc = np.broadcast_to(c.gravity, (no, c.dim)).copy()
             if c.nu > 0.0:
-                acc += c.nu * ops.laplacian_vector(X, U, ptr, idx, no, c.re_lap, c.kernel, c.lap_coef)
+                acc += c.nu * ops.laplacian_vector(X, U, ptr, idx, no, fluid, c.re_lap, c.kernel,
+                                                   c.lap_coef)
             u_star = np.where(fluid[:, None], p.u + dt * acc, 0.0)
             x_star = p.x + dt * u_star
         Xs, Us = self._exchange(halo, x_star, u_star)

@@ -51,12 +51,14 @@ def densities(x, indptr, indices, nrows, re_n, re_lap, kernel):
 
 
 @numba.njit(cache=True)
-def laplacian_vector(x, f, indptr, indices, nrows, re, kernel, coef):
-    """<lap f>_i = coef sum_j (f_j - f_i) w_ij  (eq. 5, coef = 2d/(lambda n0_lap)); f is (N, m)."""
-    dim = x.shape[1]
+def laplacian_vector(x, f, indptr, indices, nrows, rows, re, kernel, coef):
+    """<lap f>_i = coef sum_j (f_j - f_i) w_ij  (eq. 5, coef = 2d/(lambda n0_lap)); f is (N, m).
+    Computed for rows with ``rows[i]`` (the viscous term: the fluid); zero elsewhere."""
     m = f.shape[1]
     out = np.zeros((nrows, m))
     for i in range(nrows):
+        if not rows[i]:
+            continue
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
             r2 = dist2(x, i, j)

@@ -383,8 +383,9 @@ def test_laplacian_matches_twin(x2, kernel):
     coef = 1.7e4
     nrows = 50
     ptr, idx = nlist(x2, nrows, RE_LAP)
-    got = operators.laplacian_vector(x2, f, ptr, idx, nrows, RE_LAP, kernel, coef)
-    want = laplacian_np(x2, f, nrows, RE_LAP, kernel, coef)
+    rows = np.arange(nrows) % 3 != 1          # rows left out are zero
+    got = operators.laplacian_vector(x2, f, ptr, idx, nrows, rows, RE_LAP, kernel, coef)
+    want = np.where(rows[:, None], laplacian_np(x2, f, nrows, RE_LAP, kernel, coef), 0.0)
     assert got.shape == (nrows, 3)
     np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
 
@@ -399,7 +400,8 @@ def test_laplacian_of_quadratic_on_lattice(kernel):
     _, n0_lap, lam = kernels.lattice_constants(2, L0, RE_N, RE_LAP, kernel)
     f = np.column_stack([(x ** 2).sum(axis=1), 3.0 + x @ [2.0, -5.0]])   # quadratic, linear
     ptr, idx = nlist(x, len(x), RE_LAP)
-    lap = operators.laplacian_vector(x, f, ptr, idx, len(x), RE_LAP, kernel, 4.0 / (lam * n0_lap))
+    lap = operators.laplacian_vector(x, f, ptr, idx, len(x), np.ones(len(x), bool), RE_LAP,
+                                     kernel, 4.0 / (lam * n0_lap))
     assert lap[c, 0] == pytest.approx(4.0, rel=1e-9)
     assert abs(lap[c, 1]) < 1e-9                    # Laplacian of a linear field: 0
 
@@ -410,7 +412,8 @@ def test_laplacian_of_quadratic_3d(kernel):
     _, n0_lap, lam = kernels.lattice_constants(3, L0, RE_N, 3.1 * L0, kernel)
     f = (x ** 2).sum(axis=1)[:, None]
     ptr, idx = nlist(x, len(x), 3.1 * L0)
-    lap = operators.laplacian_vector(x, f, ptr, idx, len(x), 3.1 * L0, kernel, 6.0 / (lam * n0_lap))
+    lap = operators.laplacian_vector(x, f, ptr, idx, len(x), np.ones(len(x), bool), 3.1 * L0,
+                                     kernel, 6.0 / (lam * n0_lap))
     assert lap[c, 0] == pytest.approx(6.0, rel=1e-9)
 
 
