@@ -380,16 +380,17 @@ def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, 
     (C_i = (n0/d) I there, where this is eq. 4).  Where det(C_i (d/n0)) < ``min_det`` (too few or one-sided
     neighbours: splashes) eq. 4 itself is used.  2D and 3D.
     """
+    # the moments in scalars (2D: the third coordinate is 0): small numpy arrays for C and
+    # b cost this kernel half its time (measured 0.95 -> 0.52 ms, 4 mm dam break, 1 rank)
     dim = x.shape[1]
     g = np.zeros((nrows, dim))
-    c = np.zeros((dim, dim))
-    b = np.zeros(dim)
+    scale = dim / n0
     for i in range(nrows):
         if not rows[i]:
             continue
         pmin = _row_minimum(x, p, indptr, indices, i, use, re)
-        c[:, :] = 0.0
-        b[:] = 0.0
+        c00 = c01 = c02 = c11 = c12 = c22 = 0.0
+        b0 = b1 = b2 = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
             if not use[j]:
@@ -398,38 +399,45 @@ def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, 
             w = weight(np.sqrt(r2), re, kernel)
             if w == 0.0 or r2 == 0.0:
                 continue
+            d0 = x[j, 0] - x[i, 0]
+            d1 = x[j, 1] - x[i, 1]
+            d2 = x[j, 2] - x[i, 2] if dim == 3 else 0.0
             s = (p[j] - pmin) / r2 * w
-            for a in range(dim):
-                da = x[j, a] - x[i, a]
-                b[a] += s * da
-                for e in range(dim):
-                    c[a, e] += w * da * (x[j, e] - x[i, e]) / r2
-        scale = dim / n0
-        for a in range(dim):
-            for e in range(dim):
-                c[a, e] *= scale
+            b0 += s * d0
+            b1 += s * d1
+            b2 += s * d2
+            t = w / r2 * scale
+            c00 += t * d0 * d0
+            c01 += t * d0 * d1
+            c02 += t * d0 * d2
+            c11 += t * d1 * d1
+            c12 += t * d1 * d2
+            c22 += t * d2 * d2
+        b0 *= scale
+        b1 *= scale
+        b2 *= scale
         if dim == 2:
-            det = c[0, 0] * c[1, 1] - c[0, 1] * c[1, 0]
+            det = c00 * c11 - c01 * c01
         else:
-            det = (c[0, 0] * (c[1, 1] * c[2, 2] - c[1, 2] * c[2, 1])
-                   - c[0, 1] * (c[1, 0] * c[2, 2] - c[1, 2] * c[2, 0])
-                   + c[0, 2] * (c[1, 0] * c[2, 1] - c[1, 1] * c[2, 0]))
+            det = (c00 * (c11 * c22 - c12 * c12) - c01 * (c01 * c22 - c12 * c02)
+                   + c02 * (c01 * c12 - c11 * c02))
         if det < min_det:
-            for a in range(dim):
-                g[i, a] = b[a] * scale
+            g[i, 0] = b0
+            g[i, 1] = b1
+            if dim == 3:
+                g[i, 2] = b2
             continue
         # g = C^-1 (d/n0) b by the adjugate (C is symmetric)
         if dim == 2:
-            g[i, 0] = scale * (c[1, 1] * b[0] - c[0, 1] * b[1]) / det
-            g[i, 1] = scale * (c[0, 0] * b[1] - c[1, 0] * b[0]) / det
+            g[i, 0] = (c11 * b0 - c01 * b1) / det
+            g[i, 1] = (c00 * b1 - c01 * b0) / det
         else:
-            for a in range(3):
-                a1, a2 = (a + 1) % 3, (a + 2) % 3
-                s = 0.0
-                for e in range(3):
-                    e1, e2 = (e + 1) % 3, (e + 2) % 3
-                    s += (c[e1, a1] * c[e2, a2] - c[e1, a2] * c[e2, a1]) * b[e]
-                g[i, a] = scale * s / det
+            g[i, 0] = ((c11 * c22 - c12 * c12) * b0 + (c02 * c12 - c01 * c22) * b1
+                       + (c01 * c12 - c02 * c11) * b2) / det
+            g[i, 1] = ((c02 * c12 - c01 * c22) * b0 + (c00 * c22 - c02 * c02) * b1
+                       + (c01 * c02 - c00 * c12) * b2) / det
+            g[i, 2] = ((c01 * c12 - c02 * c11) * b0 + (c01 * c02 - c00 * c12) * b1
+                       + (c00 * c11 - c01 * c01) * b2) / det
     return g
 
 
