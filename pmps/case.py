@@ -124,7 +124,8 @@ SCHEMA = {
                           "Weight function: mps, w = re/r - 1 (Koshizuka & Oka), or "
                           "wendland, w = (1 - r/re)^4 (1 + 4 r/re)."),
             "re_n": Key("float+", 2.1, "Radius for number density and gradient, in units of l0."),
-            "re_lap": Key("float+", 4.0, "Radius for the Laplacian (PPE, viscosity), in units of l0."),
+            "re_lap": Key("float+", None, "Radius for the Laplacian (PPE, viscosity), in units of "
+                          "l0; default from scheme.preset: 3.1 improved, 4.0 original."),
             "wall_model": Key(("choice", ("dummy", "single_layer")), None,
                               "dummy: one wall row in the PPE plus rows of dummy particles "
                               "behind it that only add number density; single_layer: one "
@@ -233,7 +234,7 @@ SCHEMA = {
         {
             "end": Key("float+", REQUIRED, "End time of the run [s]."),
             "courant": Key("float+", None, "Courant number C: dt <= C l0 / max|u|; default "
-                           "from scheme.preset: 0.4 improved, 0.2 original (section "
+                           "from scheme.preset: 0.6 improved, 0.2 original (section "
                            "'Schemes' of README)."),
             "dt_max": Key("float+", 1.0e-3, "Largest time step [s]."),
             "dt_min": Key("float+", 1.0e-7, "Smallest time step [s]; a run that needs less "
@@ -309,7 +310,7 @@ SCHEMA = {
                                         "migration forces most rebuilds)."),
             "options": Key("map", {}, "PETSc options (without the prefix and dash) used "
                            "unless given on the command line, e.g. {ksp_rtol: 1.0e-10}. "
-                           "Defaults: ksp_type cg, ksp_rtol 1e-8; without a pc_type, bjacobi "
+                           "Defaults: ksp_type cg, ksp_rtol 1e-6; without a pc_type, bjacobi "
                            "with ICC below 8000 rows and hypre BoomerAMG from there (README: "
                            "PETSc options)."),
         },
@@ -396,25 +397,32 @@ PRESETS = {
     # Koshizuka & Oka (1996) with the safeguards of method.md section 8
     "original": dict(kernel="mps", wall_model="dummy", source="original", relaxation=0.2,
                      surface_rule="single", regularisation="none", clamp_negative=True,
-                     collision=True, gradient="original", wall_surface="density"),
+                     collision=True, gradient="original", wall_surface="density", re_lap=4.0),
     # the paper's scheme as method.md section 9 measured it stable (single layer, step+relax,
     # two-radius rule, Wendland), with three changes measured on the still tank and the
     # dam break (README 'Schemes'): the corrected gradient, the near-surface wall rule
-    # and shifting instead of XSPH
+    # and shifting instead of XSPH; re_lap = 3.1 (method.md: "also common") instead of 4.0:
+    # 30 instead of 50 PPE nonzeros a row, the same accuracy (measured, README 'Schemes':
+    # still tank 10 / 5 mm probe A mean 0.994 / 0.996, std 0.003 / 0.001, field RMS 0.006 /
+    # 0.002 against 0.995 / 0.996, 0.003 / 0.001, 0.007 / 0.004; dam-break front 0.184 /
+    # 0.223 a at 8 / 4 mm against 0.196 / 0.215 a) in 0.68-0.75 of the time
     "improved": dict(kernel="wendland", wall_model="single_layer", source="step+relax",
                      relaxation=1.0, surface_rule="two_radius", regularisation="shifting",
                      clamp_negative=False, collision=False, gradient="corrected",
-                     wall_surface="near_surface"),
+                     wall_surface="near_surface", re_lap=3.1),
 }
 
 
-# Default Courant number of each preset (measured on the dam break, 2 ranks): the improved
-# scheme loses nothing from 0.2 to 0.4 (4 mm to 0.38 s: front RMS 0.148 / 0.150 a, probe B
-# noise 0.156 / 0.073, half the steps; 8 and 4 mm run to 2.5 s with nothing lost); the
-# original is marginal at 0.4 (8 mm to 1 s: 1 of 9 runs that differ only by rounding blew
-# up at t = 0.74 s, a pair closing to 0.33 l0 in one step, past the collision model) and
-# ran at 0.2 in all four runs tried.
-PRESET_COURANT = {"improved": 0.4, "original": 0.2}
+# Default Courant number of each preset (measured on the dam break, 2 ranks).  Improved
+# (re_lap 3.1), 4 mm to 0.38 s, C = 0.4 / 0.6 / 0.7 / 0.8: front RMS 0.223 / 0.226 / 0.226 /
+# 0.226 a, probe B noise 0.029 / 0.029 / 0.033 / 0.030, 638 / 462 / 434 / 459 steps (above
+# 0.6 dt_max and the neighbour skin, which grows with C, take the gain); to 2.5 s at 0.6
+# nothing lost at 4 mm (three runs: 1 and 2 ranks, PPE rtol 1e-8 and 1e-6) or 8 mm (1 and
+# 2 ranks); at 0.5 one 4 mm run lost 2 particles through the domain's top (t = 1.34 s, run-up
+# jets at 3 m/s), at 0.4 none.  The original is marginal at 0.4 (8 mm to 1 s: 1 of 9 runs
+# that differ only by rounding blew up at t = 0.74 s, a pair closing to 0.33 l0 in one step,
+# past the collision model) and ran at 0.2 in all four runs tried.
+PRESET_COURANT = {"improved": 0.6, "original": 0.2}
 
 
 @dataclass(frozen=True)
@@ -624,11 +632,11 @@ def _build(raw: dict, source_file=None) -> Case:
     if physics["gravity"] is None:
         physics["gravity"] = tuple([0.0] * (dim - 1) + [-9.81])
     scheme = _section("scheme", raw, dim)
-    if scheme["re_lap"] < 1.0 or scheme["re_n"] < 1.0:
-        raise CaseError("scheme.re_n/re_lap: expected radii of at least 1 (units of l0)")
     for k, v in PRESETS[scheme["preset"]].items():
         if scheme[k] is None:
             scheme[k] = v
+    if scheme["re_lap"] < 1.0 or scheme["re_n"] < 1.0:
+        raise CaseError("scheme.re_n/re_lap: expected radii of at least 1 (units of l0)")
     if scheme["dummy_rows"] is None:
         scheme["dummy_rows"] = max(1, math.ceil(scheme["re_lap"] - 1e-9) - 1)
     if scheme["wall_model"] == "single_layer":

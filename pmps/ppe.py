@@ -16,7 +16,11 @@ import numpy as np
 
 DEFAULTS = {
     "ksp_type": "cg",
-    "ksp_rtol": 1.0e-8,
+    # measured (still tank 10 mm, 2 s, 1 rank, re_lap 3.1): rtol 1e-8 / 1e-6 / 1e-5 give probe A
+    # mean 0.994 / 0.993 / 0.995, std 0.0034 / 0.0031 / 0.0030, field RMS 0.0060 / 0.0068 /
+    # 0.0056 (run-to-run scatter) in 29.8 / 25.3 / 22.8 iterations; 4 mm dam-break front
+    # 0.226 a at all three
+    "ksp_rtol": 1.0e-6,
     "ksp_max_it": 1000,
     # used when the preconditioner is BoomerAMG: a strength threshold of 0.5 and
     # interpolation truncation 0.3 suit the PPE's wide stencil (about 30 neighbours

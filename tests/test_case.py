@@ -260,7 +260,7 @@ def test_default_dummy_rows(re_lap, rows):
 
 def test_defaults_are_filled():
     case = load(HYDROSTATIC, ["scheme.wall_model=dummy"])
-    assert case.scheme.dummy_rows == 3                   # re_lap 4.0, dummy_rows not in the file
+    assert case.scheme.dummy_rows == 3                   # ceil(re_lap 3.1) - 1, not in the file
     assert case.dim == 2
     assert case.probes[0].radius == 2.1                  # default: re_n
     assert case.parallel.axis == 0                       # across gravity (and the longest)
@@ -276,7 +276,11 @@ def test_defaults_are_filled():
     case = from_dict(raw)
     assert case.physics.gravity == (0.0, -9.81)
     assert case.physics.density == 1000.0
-    assert case.scheme.re_n == 2.1 and case.scheme.re_lap == 4.0
+    assert case.scheme.re_n == 2.1 and case.scheme.re_lap == 3.1     # improved preset
+    raw["scheme"] = {"preset": "original"}
+    assert from_dict(raw).scheme.re_lap == 4.0 and from_dict(raw).time.courant == 0.2
+    raw["scheme"] = {"preset": "original", "re_lap": 3.5}
+    assert from_dict(raw).scheme.re_lap == 3.5                        # the file wins
     assert case.scheme.collision_distance == 0.5 and case.scheme.restitution == 0.2
     assert case.output.progress == 0 and case.output.interval == 0.05   # given: kept
     assert case.output.probe_interval == 0.0
