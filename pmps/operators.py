@@ -70,6 +70,21 @@ def laplacian_vector(x, f, indptr, indices, nrows, rows, re, kernel, coef):
     return out
 
 
+@numba.njit(cache=True, inline="always")
+def _sort_row(cols, vals, lo, hi):
+    """Insertion sort of cols[lo:hi] (vals alongside): linear when nearly sorted."""
+    for a in range(lo + 1, hi):
+        c = cols[a]
+        v = vals[a]
+        b = a - 1
+        while b >= lo and cols[b] > c:
+            cols[b + 1] = cols[b]
+            vals[b + 1] = vals[b]
+            b -= 1
+        cols[b + 1] = c
+        vals[b + 1] = v
+
+
 @numba.njit(cache=True)
 def ppe_rows(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, coef,
              diag_extra, dirichlet_diag):
@@ -87,10 +102,11 @@ def ppe_rows(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, coef,
     unknown j; a neighbour at P = 0 (Dirichlet or without a row) only adds to the
     diagonal.  Returns the CSR (indptr, global columns, values) of the rows in local
     order and each row's sum of w_ij (0: an isolated row; 0 for Dirichlet rows).  A row's
-    columns follow its neighbour list, the diagonal placed before the first owned
-    neighbour (j < nrows) numbered above it: for cell-ordered particles
-    (:func:`pmps.neighbours.cell_order`) the owned and the ghost columns then each ascend,
-    which PETSc inserts without shifting.
+    columns ascend (PETSc's zero-copy sequential matrix needs them sorted; PETSc inserts
+    sorted rows without shifting): they are written in neighbour-list order with the
+    diagonal before the first owned neighbour (j < nrows) numbered above it, which for
+    cell-ordered particles (:func:`pmps.neighbours.cell_order`) is nearly sorted, then
+    put in order by insertion.
     """
     nnz = 0
     nrow_out = 0
@@ -139,6 +155,7 @@ def ppe_rows(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, coef,
             k += 1
         cols[dpos] = unknown[i]
         vals[dpos] = coef * diag + diag_extra[i]
+        _sort_row(cols, vals, ptr[r], k)
         diag_w[r] = diag
         r += 1
         ptr[r] = k

@@ -450,7 +450,9 @@ def csr_to_dense(x, unknown, nrows, ptr, cols, vals):
     assert len(ptr) == len(rows_i) + 1
     for r, i in enumerate(rows_i):
         c = cols[ptr[r]:ptr[r + 1]]
-        assert len(set(c.tolist())) == len(c), "a column appears twice in a row"
+        # strictly ascending: no column twice, and sorted as PETSc's zero-copy matrix needs
+        # (the unknown numbers here are a random permutation, so the lists are not)
+        assert (np.diff(c) > 0).all(), c
         A[unknown[i], c] += vals[ptr[r]:ptr[r + 1]]
     return A, rows_i
 
