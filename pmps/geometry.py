@@ -105,6 +105,8 @@ def points_along(line: Polyline, l0: float) -> np.ndarray:
 def distance_to_segments(x: np.ndarray, a: np.ndarray, b: np.ndarray):
     """Distance of each point (N, 2) to the nearest segment a[k]-b[k], and that segment's
     index (the first of equals)."""
+    if np.shape(x)[1:] != (2,):
+        raise ValueError("distance_to_segments: points and walls are 2D")
     return _distance_to_segments(np.ascontiguousarray(x, dtype=np.float64),
                                  np.ascontiguousarray(a, dtype=np.float64),
                                  np.ascontiguousarray(b, dtype=np.float64))
@@ -113,24 +115,20 @@ def distance_to_segments(x: np.ndarray, a: np.ndarray, b: np.ndarray):
 @numba.njit(cache=True)
 def _distance_to_segments(x, a, b):
     # one pass over the points (the wall check runs every step: numpy's temporaries per
-    # segment cost 0.5 ms a step at 1.5k particles)
-    n, dim = x.shape
+    # segment cost 0.5 ms a step at 1.5k particles); walls are 2D polylines, so the
+    # coordinates are spelled out (a loop over an unknown dimension is not unrolled)
+    n = x.shape[0]
     best = np.full(n, np.inf)
     arg = np.zeros(n, dtype=np.int64)
     for k in range(a.shape[0]):
-        tt = 0.0
-        for c in range(dim):
-            tt += (b[k, c] - a[k, c]) ** 2
+        ax, ay = a[k, 0], a[k, 1]
+        tx, ty = b[k, 0] - ax, b[k, 1] - ay
+        tt = tx * tx + ty * ty
         for i in range(n):
-            s = 0.0
-            for c in range(dim):
-                s += (x[i, c] - a[k, c]) * (b[k, c] - a[k, c])
-            s = min(max(s / tt, 0.0), 1.0)
-            d2 = 0.0
-            for c in range(dim):
-                e = x[i, c] - (a[k, c] + s * (b[k, c] - a[k, c]))
-                d2 += e * e
-            d = np.sqrt(d2)
+            px, py = x[i, 0] - ax, x[i, 1] - ay
+            s = min(max((px * tx + py * ty) / tt, 0.0), 1.0)
+            ex, ey = px - s * tx, py - s * ty
+            d = np.sqrt(ex * ex + ey * ey)
             if d < best[i]:
                 best[i] = d
                 arg[i] = k
