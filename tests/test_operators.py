@@ -376,17 +376,18 @@ def test_number_density_perfect_lattice_is_n0(kernel, dim):
 # ---------------------------------------------------------------------------
 # operators.laplacian_vector
 # ---------------------------------------------------------------------------
+@pytest.mark.parametrize("m", [1, 2, 3, 5])        # the scalar path (m <= 3) and the loop
 @pytest.mark.parametrize("kernel", KERNELS)
-def test_laplacian_matches_twin(x2, kernel):
+def test_laplacian_matches_twin(x2, kernel, m):
     rng = np.random.default_rng(3)
-    f = rng.normal(size=(len(x2), 3))
+    f = rng.normal(size=(len(x2), m))
     coef = 1.7e4
     nrows = 50
     ptr, idx = nlist(x2, nrows, RE_LAP)
     rows = np.arange(nrows) % 3 != 1          # rows left out are zero
     got = operators.laplacian_vector(x2, f, ptr, idx, nrows, rows, RE_LAP, kernel, coef)
     want = np.where(rows[:, None], laplacian_np(x2, f, nrows, RE_LAP, kernel, coef), 0.0)
-    assert got.shape == (nrows, 3)
+    assert got.shape == (nrows, m)
     np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
 
 
