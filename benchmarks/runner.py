@@ -81,7 +81,7 @@ SETTINGS = {
     "stress": dict(
         sections=("stress",),
         still_end=20.0, still_l0=0.01,
-        courant_l0=(0.016, 0.008, 0.004), courants=(0.1, 0.2, 0.4), courant_end=1.0,
+        courant_l0=(0.016, 0.008, 0.004), courants=(0.2, 0.4, 0.6, 0.8), courant_end=1.0,
         jitters=(0.1, 0.2), seeds=(0, 1), jitter_end=2.0, shape_end=2.0,
         timeout=14400),
 }
@@ -90,7 +90,7 @@ SETTINGS = {
 NOMINAL = {"quick": {"hydro_end": 1.0, "hydro_window": (0.5, 1.0), "dam_end": 0.4}}
 
 SOLVER_SETS = [
-    ("default (CG; bjacobi/ICC below 8000 rows, else BoomerAMG st 0.5 trunc 0.3)", []),
+    ("default (CG, rtol 1e-6; bjacobi/ICC below 8000 rows, else BoomerAMG st 0.5 trunc 0.3)", []),
     ("CG + BoomerAMG (st 0.5, trunc 0.3)", ["-ppe_pc_type", "hypre"]),
     ("CG + BoomerAMG, hypre's defaults", ["-ppe_pc_type", "hypre",
                                           "-ppe_pc_hypre_boomeramg_strong_threshold", "0.25",
@@ -105,6 +105,7 @@ SOLVER_SETS = [
                              "-ppe_sub_pc_type", "ilu"]),
     ("direct LU (MUMPS)", ["-ppe_ksp_type", "preonly", "-ppe_pc_type", "lu",
                            "-ppe_pc_factor_mat_solver_type", "mumps"]),
+    ("default with rtol 1e-8 (the default before rtol 1e-6)", ["-ppe_ksp_rtol", "1e-8"]),
 ]
 
 VARIANTS = [
@@ -114,6 +115,7 @@ VARIANTS = [
     ("scheme.shifting_coefficient = 0.005", ["scheme.shifting_coefficient=0.005"]),
     ("scheme.shifting_coefficient = 0.02", ["scheme.shifting_coefficient=0.02"]),
     ("scheme.regularisation = xsph (ε 0.05)", ["scheme.regularisation=xsph"]),
+    ("scheme.re_lap = 4.0 (the paper's; default 3.1)", ["scheme.re_lap=4.0"]),
     ("scheme.gradient = original", ["scheme.gradient=original"]),
     ("scheme.gradient = balanced (momentum-conserving)", ["scheme.gradient=balanced"]),
     ("scheme.wall_surface = density", ["scheme.wall_surface=density"]),
