@@ -61,7 +61,7 @@ def laplacian_vector(x, f, indptr, indices, nrows, rows, re, kernel, coef):
             continue
         if m <= 3:
             # up to three components in scalars (summing into out[i] cost a third more:
-            # 1.8 -> 1.2 ms on the 4 mm dam break's candidate lists, 1 rank)
+            # 1.02 -> 0.76 ms on the 4 mm dam break's candidate lists, 1 rank)
             s0 = s1 = s2 = 0.0
             for q in range(indptr[i], indptr[i + 1]):
                 j = indices[q]

@@ -37,7 +37,9 @@ DEFAULTS = {
 # SMALL_SYSTEM rows, block Jacobi with ICC(0) per rank (set-up is nearly free; CG needs
 # 30-60 iterations that grow with the size); from there, BoomerAMG (6 iterations whatever
 # the size, but its set-up dominates small systems).  Measured on the dam break, 2 ranks,
-# PPE time per step: 3.5k rows ICC 5.9 ms vs BoomerAMG 10.7 ms; 13.7k rows 37.8 vs 32.3 ms.
+# PPE time per step: 3.5k rows ICC 5.9 ms vs BoomerAMG 10.7 ms; 13.7k rows 37.8 vs 32.3 ms
+# (re_lap 4.0).  Re-measured with re_lap 3.1 (still tank, 2 ranks, launch/bench --quick):
+# 7.5k rows ICC 11.0 vs BoomerAMG 14.4 ms; 29k rows 72.9 vs 47.0 ms.
 SMALL_SYSTEM = 8000
 
 
