@@ -234,7 +234,7 @@ SCHEMA = {
         {
             "end": Key("float+", REQUIRED, "End time of the run [s]."),
             "courant": Key("float+", None, "Courant number C: dt <= C l0 / max|u|; default "
-                           "from scheme.preset: 0.6 improved, 0.2 original (section "
+                           "from scheme.preset: 0.4 improved, 0.2 original (section "
                            "'Schemes' of README)."),
             "dt_max": Key("float+", 1.0e-3, "Largest time step [s]."),
             "dt_min": Key("float+", 1.0e-7, "Smallest time step [s]; a run that needs less "
@@ -414,15 +414,16 @@ PRESETS = {
 
 
 # Default Courant number of each preset (measured on the dam break, 2 ranks).  Improved
-# (re_lap 3.1), 4 mm to 0.38 s, C = 0.4 / 0.6 / 0.7 / 0.8: front RMS 0.223 / 0.226 / 0.226 /
-# 0.226 a, probe B noise 0.029 / 0.029 / 0.033 / 0.030, 638 / 462 / 434 / 459 steps (above
-# 0.6 dt_max and the neighbour skin, which grows with C, take the gain); to 2.5 s at 0.6
-# nothing lost at 4 mm (three runs: 1 and 2 ranks, PPE rtol 1e-8 and 1e-6) or 8 mm (1 and
-# 2 ranks); at 0.5 one 4 mm run lost 2 particles through the domain's top (t = 1.34 s, run-up
-# jets at 3 m/s), at 0.4 none.  The original is marginal at 0.4 (8 mm to 1 s: 1 of 9 runs
-# that differ only by rounding blew up at t = 0.74 s, a pair closing to 0.33 l0 in one step,
-# past the collision model) and ran at 0.2 in all four runs tried.
-PRESET_COURANT = {"improved": 0.6, "original": 0.2}
+# (re_lap 3.1): 0.4.  Larger steps pay at 4 mm (to 0.38 s, C = 0.4 / 0.6 / 0.8: front RMS
+# 0.223 / 0.226 / 0.226 a, 638 / 462 / 459 steps) but are not safe: the 2 mm dam break to
+# 1 s at 0.6 shot two particles out (one through the floor corner behind the wall at
+# t = 0.87 s, then at 50 m/s; one out of the top at 36 m/s) and took more steps than at
+# 0.4 (3748 against 3654: its spikes shrink the step), where nothing was lost; 4 mm to
+# 2.5 s lost 2 particles at 0.5 (run-up jets through the domain's top), none at 0.4.  The
+# original is marginal at 0.4 (8 mm to 1 s: 1 of 9 runs that differ only by rounding blew
+# up at t = 0.74 s, a pair closing to 0.33 l0 in one step, past the collision model) and
+# ran at 0.2 in all four runs tried.
+PRESET_COURANT = {"improved": 0.4, "original": 0.2}
 
 
 @dataclass(frozen=True)
