@@ -18,19 +18,15 @@ KERNELS = {"mps": MPS, "wendland": WENDLAND}
 def dist2(x, i, j):
     """|x_j - x_i|^2.
 
-    2D and 3D are spelled out: the test on x.shape[1] is the same for every pair, so
-    the compiler takes it out of the caller's loops, while the general loop over an
-    unknown dimension is not unrolled (measured on the 4 mm dam break's lists, one rank:
-    cell search 4.0 -> 2.1 ms, candidate filter 0.94 -> 0.55 ms)."""
+    2D is spelled out: the test on x.shape[1] is the same for every pair, so the compiler
+    takes it out of the caller's loops, while the general loop over an unknown dimension
+    is not unrolled (measured on the 4 mm dam break's lists, one rank: cell search 4.0 ->
+    2.1 ms, candidate filter 0.94 -> 0.55 ms).  3D takes the general loop: a 3D branch as
+    well made numba's first compilation of a run 28 s instead of 17 s (12 s before either)."""
     if x.shape[1] == 2:
         a = x[j, 0] - x[i, 0]
         b = x[j, 1] - x[i, 1]
         return a * a + b * b
-    if x.shape[1] == 3:
-        a = x[j, 0] - x[i, 0]
-        b = x[j, 1] - x[i, 1]
-        c = x[j, 2] - x[i, 2]
-        return a * a + b * b + c * c
     r2 = 0.0
     for a in range(x.shape[1]):
         d = x[j, a] - x[i, a]
