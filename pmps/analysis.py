@@ -109,6 +109,9 @@ def floor_pressure_ratio(run_dir, probe, x, l0, window, floor=0.0, rho=1000.0, g
     pr = read_probes(run_dir)
     t = pr["time"]
     sel = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    if not sel.any():
+        raise ValueError(f"floor_pressure_ratio: no probe rows in the window {window} "
+                         f"(the run covers {t[0]:.3g}-{t[-1]:.3g} s)")
     depths = []
     for f in read_frames(os.path.join(run_dir, "state.h5")):
         if window[0] - 1e-9 <= f["time"] <= window[1] + 1e-9:

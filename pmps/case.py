@@ -405,7 +405,8 @@ PRESETS = {
     # 30 instead of 50 PPE nonzeros a row, the same accuracy (measured, README 'Schemes':
     # still tank 10 / 5 mm probe A mean 0.994 / 0.996, std 0.003 / 0.001, field RMS 0.006 /
     # 0.002 against 0.995 / 0.996, 0.003 / 0.001, 0.007 / 0.004; dam-break front 0.184 /
-    # 0.223 a at 8 / 4 mm against 0.196 / 0.215 a) in 0.68-0.75 of the time
+    # 0.223 a at 8 / 4 mm against 0.196 / 0.215 a); the 4 mm headline in 0.75 of the time
+    # (7.36 / 8.19 s -> 5.54 / 6.12 s, alternating)
     "improved": dict(kernel="wendland", wall_model="single_layer", source="step+relax",
                      relaxation=1.0, surface_rule="two_radius", regularisation="shifting",
                      clamp_negative=False, collision=False, gradient="corrected",

@@ -316,9 +316,8 @@ class Stepper:
         eq. 12's pair form with P = 1 and P_hat = 0, halved."""
         c = self.c
         with self.timers.phase("operators"):
-            ones = np.ones(len(Xs))
-            return 0.5 * ops.gradient_cmps(Xs, ones, sptr, sidx, no, use, c.re_n, c.kernel,
-                                           c.n0, rows, 0.0 * ones)
+            return 0.5 * ops.gradient_cmps(Xs, np.ones(len(Xs)), sptr, sidx, no, use, c.re_n,
+                                           c.kernel, c.n0, rows, np.zeros(len(Xs)))
 
     def _regularisation(self, halo, Xs, sptr, sidx, no, u_new, K, use, fluid, surface, dt):
         """Position change of the regularisation (method.md section 5, cause 2)."""

@@ -52,38 +52,32 @@ def densities(x, indptr, indices, nrows, re_n, re_lap, kernel):
 
 @numba.njit(cache=True)
 def laplacian_vector(x, f, indptr, indices, nrows, rows, re, kernel, coef):
-    """<lap f>_i = coef sum_j (f_j - f_i) w_ij  (eq. 5, coef = 2d/(lambda n0_lap)); f is (N, m).
-    Computed for rows with ``rows[i]`` (the viscous term: the fluid); zero elsewhere."""
+    """<lap f>_i = coef sum_j (f_j - f_i) w_ij  (eq. 5, coef = 2d/(lambda n0_lap)); f is (N, m)
+    with m <= 3 (the viscous term's velocity).  Computed for rows with ``rows[i]`` (the
+    fluid); zero elsewhere."""
     m = f.shape[1]
+    if m > 3:
+        raise ValueError("laplacian_vector: at most 3 components")
     out = np.zeros((nrows, m))
     for i in range(nrows):
         if not rows[i]:
             continue
-        if m <= 3:
-            # up to three components in scalars (summing into out[i] cost a third more:
-            # 1.02 -> 0.76 ms on the 4 mm dam break's candidate lists, 1 rank)
-            s0 = s1 = s2 = 0.0
-            for q in range(indptr[i], indptr[i + 1]):
-                j = indices[q]
-                w = weight(np.sqrt(dist2(x, i, j)), re, kernel)   # 0 beyond re: no branch
-                s0 += w * (f[j, 0] - f[i, 0])
-                if m > 1:
-                    s1 += w * (f[j, 1] - f[i, 1])
-                if m > 2:
-                    s2 += w * (f[j, 2] - f[i, 2])
-            out[i, 0] = coef * s0
-            if m > 1:
-                out[i, 1] = coef * s1
-            if m > 2:
-                out[i, 2] = coef * s2
-            continue
+        # the components summed in scalars (summing into out[i] cost a third more: 1.02 ->
+        # 0.76 ms on the 4 mm dam break's candidate lists, 1 rank)
+        s0 = s1 = s2 = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
-            w = weight(np.sqrt(dist2(x, i, j)), re, kernel)
-            for b in range(m):
-                out[i, b] += w * (f[j, b] - f[i, b])
-        for b in range(m):
-            out[i, b] *= coef
+            w = weight(np.sqrt(dist2(x, i, j)), re, kernel)   # 0 beyond re: no branch
+            s0 += w * (f[j, 0] - f[i, 0])
+            if m > 1:
+                s1 += w * (f[j, 1] - f[i, 1])
+            if m > 2:
+                s2 += w * (f[j, 2] - f[i, 2])
+        out[i, 0] = coef * s0
+        if m > 1:
+            out[i, 1] = coef * s1
+        if m > 2:
+            out[i, 2] = coef * s2
     return out
 
 
@@ -120,10 +114,9 @@ def ppe_rows(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, coef,
     diagonal.  Returns the CSR (indptr, global columns, values) of the rows in local
     order and each row's sum of w_ij (0: an isolated row; 0 for Dirichlet rows).  A row's
     columns ascend (PETSc's zero-copy sequential matrix needs them sorted; PETSc inserts
-    sorted rows without shifting): they are written in neighbour-list order with the
-    diagonal before the first owned neighbour (j < nrows) numbered above it, which for
-    cell-ordered particles (:func:`pmps.neighbours.cell_order`) is nearly sorted, then
-    put in order by insertion.
+    sorted rows without shifting): the diagonal, then the neighbours in list order (for
+    cell-ordered particles, :func:`pmps.neighbours.cell_order`, nearly sorted), put in
+    order by insertion.
     """
     nnz = 0
     nrow_out = 0
@@ -152,7 +145,8 @@ def ppe_rows(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, coef,
             r += 1
             ptr[r] = k
             continue
-        dpos = -1
+        d = k              # the diagonal first; the sort below puts it in its place
+        k += 1
         diag = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
@@ -161,17 +155,11 @@ def ppe_rows(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, coef,
                 continue
             diag += w
             if unknown[j] >= 0 and not dirichlet[j]:
-                if dpos < 0 and j < nrows and unknown[j] > unknown[i]:
-                    dpos = k      # the diagonal in order among the owned columns
-                    k += 1
                 cols[k] = unknown[j]
                 vals[k] = -coef * w
                 k += 1
-        if dpos < 0:
-            dpos = k
-            k += 1
-        cols[dpos] = unknown[i]
-        vals[dpos] = coef * diag + diag_extra[i]
+        cols[d] = unknown[i]
+        vals[d] = coef * diag + diag_extra[i]
         _sort_row(cols, vals, ptr[r], k)
         diag_w[r] = diag
         r += 1

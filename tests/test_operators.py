@@ -376,7 +376,7 @@ def test_number_density_perfect_lattice_is_n0(kernel, dim):
 # ---------------------------------------------------------------------------
 # operators.laplacian_vector
 # ---------------------------------------------------------------------------
-@pytest.mark.parametrize("m", [1, 2, 3, 5])        # the scalar path (m <= 3) and the loop
+@pytest.mark.parametrize("m", [1, 2, 3])
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_laplacian_matches_twin(x2, kernel, m):
     rng = np.random.default_rng(3)
@@ -389,6 +389,13 @@ def test_laplacian_matches_twin(x2, kernel, m):
     want = np.where(rows[:, None], laplacian_np(x2, f, nrows, RE_LAP, kernel, coef), 0.0)
     assert got.shape == (nrows, m)
     np.testing.assert_allclose(got, want, rtol=1e-11, atol=1e-11 * np.abs(want).max())
+
+
+def test_laplacian_refuses_more_than_three_components(x2):
+    ptr, idx = nlist(x2, 5, RE_LAP)
+    with pytest.raises(ValueError, match="at most 3"):
+        operators.laplacian_vector(x2, np.zeros((len(x2), 4)), ptr, idx, 5,
+                                   np.ones(5, bool), RE_LAP, 1, 1.0)
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
