@@ -41,13 +41,12 @@ scheme:
   collision: true
 time:
   end: 2.5
-  # time.courant is left to the preset: 0.4 for the improved scheme (4 mm to 0.38 s on
-  # 2 ranks, Courant 0.4 / 0.6 / 0.8: front RMS error 0.223 / 0.226 / 0.226 a, probe B
-  # high-pass RMS 0.029 / 0.029 / 0.030 rho g 2a, 638 / 462 / 459 steps, but at 0.6 the 2 mm
-  # run to 1 s shot two particles out and at 0.5 a 4 mm run to 2.5 s lost two: pmps/case.py
-  # PRESET_COURANT has the runs; 8 and 4 mm run to 2.5 s at 0.4 with no particle lost and
-  # none left in a wall), 0.2 for the original (at 0.4 one 8 mm run in nine blew up at
-  # t = 0.74 s).
+  # time.courant is left to the preset: 0.6 for the improved scheme (4 mm to 0.38 s on
+  # 2 ranks, Courant 0.4 / 0.6: front RMS error 0.218 / 0.226 a, 625 / 490 steps; 8 and
+  # 4 mm to 2.5 s and 2 mm to 1 s at 0.6 with no particle lost and none left in a wall;
+  # it needs the collision model above, which catches pairs that would pass through each
+  # other within a step: pmps/case.py PRESET_COURANT has the runs), 0.2 for the original
+  # (at 0.4 one 8 mm run in nine blew up at t = 0.74 s).
   dt_max: 1.0e-3
 output:
   interval: 0.05

@@ -217,14 +217,16 @@ SCHEMA = {
                                          "with a full fluid neighbourhood move)."),
             "clamp_negative": Key("bool", None, "Safeguard: set negative pressures to 0 "
                                   "before the gradient."),
-            "collision": Key("bool", None, "Safeguard: collision model, pairs closer than "
-                             "collision_distance that approach each other exchange momentum."),
+            "collision": Key("bool", None, "Safeguard: collision model, pairs that approach "
+                             "each other and come closer than collision_distance during the "
+                             "step (swept from the step's start with the predicted "
+                             "velocities) exchange momentum."),
             "collision_distance": Key("float+", 0.5, "Collision distance, in units of l0."),
             "restitution": Key("float0+", 0.2, "Coefficient of restitution of the collision model."),
-            "wall_reflection": Key("bool", True, "Safeguard (2D): a fluid particle that crossed a "
-                                   "wall surface by less than 0.75 l0 in a step is mirrored "
-                                   "back through it and loses its velocity into the wall "
-                                   "(summary.json 'wall_reflections' counts them; water "
+            "wall_reflection": Key("bool", True, "Safeguard (2D): a fluid particle whose path "
+                                   "over a step crossed a wall surface from the fluid side is "
+                                   "mirrored back through it and loses its velocity into the "
+                                   "wall (summary.json 'wall_reflections' counts them; water "
                                    "spilling over a wall's free end is left alone)."),
         },
         "The numerical scheme and its safeguards (method.md sections 2-5, 8). Keys shown "
@@ -234,7 +236,7 @@ SCHEMA = {
         {
             "end": Key("float+", REQUIRED, "End time of the run [s]."),
             "courant": Key("float+", None, "Courant number C: dt <= C l0 / max|u|; default "
-                           "from scheme.preset: 0.4 improved, 0.2 original (section "
+                           "from scheme.preset: 0.6 improved, 0.2 original (section "
                            "'Schemes' of README)."),
             "dt_max": Key("float+", 1.0e-3, "Largest time step [s]."),
             "dt_min": Key("float+", 1.0e-7, "Smallest time step [s]; a run that needs less "
@@ -414,17 +416,22 @@ PRESETS = {
 }
 
 
-# Default Courant number of each preset (measured on the dam break, 2 ranks).  Improved
-# (re_lap 3.1): 0.4.  Larger steps pay at 4 mm (to 0.38 s, C = 0.4 / 0.6 / 0.8: front RMS
-# 0.223 / 0.226 / 0.226 a, 638 / 462 / 459 steps) but are not safe: the 2 mm dam break to
-# 1 s at 0.6 shot two particles out (one through the floor corner behind the wall at
-# t = 0.87 s, then at 50 m/s; one out of the top at 36 m/s) and took more steps than at
-# 0.4 (3748 against 3654: its spikes shrink the step), where nothing was lost; 4 mm to
-# 2.5 s lost 2 particles at 0.5 (run-up jets through the domain's top), none at 0.4.  The
-# original is marginal at 0.4 (8 mm to 1 s: 1 of 9 runs that differ only by rounding blew
-# up at t = 0.74 s, a pair closing to 0.33 l0 in one step, past the collision model) and
-# ran at 0.2 in all four runs tried.
-PRESET_COURANT = {"improved": 0.4, "original": 0.2}
+# Default Courant number of each preset (measured on the dam break, 2 ranks, with the
+# case files' collision model).  Improved: 0.6.  It was 0.4 until the collision model
+# was swept over the step (operators.collision_impulse): the 2 mm dam break to 1 s
+# at 0.6 shot two particles out, because two splash particles 0.67 l0 apart closing at
+# 1.1 l0 a step passed each other between the pointwise model's looks, ended 0.07 l0
+# apart and the PPE threw them apart at 47 m/s (one through the floor corner, one out of
+# the top); that run took 3748 steps (its spikes shrink the step).  With the swept model
+# and path-based wall reflection: nothing lost, no particle in a wall, 2353 steps, front
+# 0.265 a, probe B 0.020 (at 0.4 before: 3654 steps, 0.265 a, 0.025).  4 mm to 0.38 s,
+# C = 0.4 / 0.6: front 0.218 / 0.226 a, 625 / 490 steps; to 2.5 s nothing lost at 0.4,
+# 0.5 and 0.6 (4 and 8 mm; before, 0.5 lost two at 4 mm).  Above 0.6 dt_max binds (0.8,
+# before the change: 459 against 462 steps).  The original is marginal at 0.4 (8 mm to
+# 1 s: 1 of 9 runs that differ only by rounding blew up at t = 0.74 s, a pair closing to
+# 0.33 l0 in one step, past the pointwise collision model) and ran at 0.2 in all four
+# runs tried.
+PRESET_COURANT = {"improved": 0.6, "original": 0.2}
 
 
 @dataclass(frozen=True)

@@ -141,45 +141,73 @@ class WallSurfaces:
     def __init__(self, case: Case):
         # (the case rejects a polyline point that repeats the one before it: no segment
         # has zero length)
-        a, b, nout, free_a, free_b = [], [], [], [], []
+        a, b, nout = [], [], []
         for w in case.walls:
             line = wall_polyline(w)
             sa, sb = line.segments()
             a.append(sa)
             b.append(sb)
             nout.append(line.outward_normals())
-            k = np.arange(len(sa))
-            free_a.append((k == 0) & (not line.closed))
-            free_b.append((k == len(sa) - 1) & (not line.closed))
-        cat = (lambda v, w: np.ascontiguousarray(np.concatenate(v)) if v else np.zeros(w))
-        self.a, self.b, self.nout = cat(a, (0, 2)), cat(b, (0, 2)), cat(nout, (0, 2))
-        self.free_a, self.free_b = cat(free_a, 0).astype(bool), cat(free_b, 0).astype(bool)
+        cat = (lambda v: np.ascontiguousarray(np.concatenate(v)) if v else np.zeros((0, 2)))
+        self.a, self.b, self.nout = cat(a), cat(b), cat(nout)
 
-    def reflect(self, x, u, rows, depth):
-        """Put back the points (rows) that crossed a wall surface by less than ``depth``
-        [m]: a point on the dry side is mirrored through its nearest surface point and
-        loses its velocity into the wall.  Points beyond a free end of an open wall
-        (water spilling over its top) are left alone.  In place; returns the count."""
+    def reflect(self, x0, x, u, rows):
+        """Put back the points (rows) whose straight path x0 -> x over the step crossed a
+        wall surface from its fluid side: the end point is mirrored through the surface
+        and loses its velocity into the wall (after a mirror the rest of the path is
+        checked again, for corners).  Paths that pass a free end of an open wall (water
+        spilling over its top) or start on the dry side are left alone.  The path decides,
+        not a depth: a particle is put back however far it went in one step.  In place;
+        returns the count of mirrors."""
         if len(self.a) == 0:
             return 0
         idx = np.flatnonzero(rows)
-        d, seg = distance_to_segments(x[idx], self.a, self.b)
-        near = (d > 0) & (d < depth)
-        if not near.any():
+        if len(idx) == 0:
             return 0
-        i, k = idx[near], seg[near]
-        a, t = self.a[k], self.b[k] - self.a[k]
-        s = np.clip(np.einsum("ij,ij->i", x[i] - a, t) / np.einsum("ij,ij->i", t, t), 0.0, 1.0)
-        foot = a + s[:, None] * t
-        dry = np.einsum("ij,ij->i", x[i] - foot, self.nout[k]) > 0
-        dry &= ~((s == 0.0) & self.free_a[k]) & ~((s == 1.0) & self.free_b[k])
-        i, foot = i[dry], foot[dry]
-        e = foot - x[i]
-        e /= np.linalg.norm(e, axis=1)[:, None]       # from the point into the fluid
-        x[i] = 2.0 * foot - x[i]
-        un = np.minimum(np.einsum("ij,ij->i", u[i], e), 0.0)
-        u[i] -= un[:, None] * e
-        return len(i)
+        return _reflect_paths(np.ascontiguousarray(x0, dtype=np.float64), x, u, idx,
+                              self.a, self.b, self.nout)
+
+
+@numba.njit(cache=True)
+def _reflect_paths(x0, x, u, idx, a, b, nout):
+    # 2D scalars, one pass over the points and the segments (x, u changed in place)
+    count = 0
+    for q in range(idx.shape[0]):
+        i = idx[q]
+        px, py = x0[i, 0], x0[i, 1]
+        last = -1
+        for _bounce in range(4):
+            ex, ey = x[i, 0], x[i, 1]
+            first, tau = -1, 2.0
+            for k in range(a.shape[0]):
+                if k == last:
+                    continue
+                nx, ny = nout[k, 0], nout[k, 1]
+                s0 = (px - a[k, 0]) * nx + (py - a[k, 1]) * ny     # > 0: dry side
+                s1 = (ex - a[k, 0]) * nx + (ey - a[k, 1]) * ny
+                if s0 > 0.0 or s1 <= 0.0:
+                    continue
+                t = s0 / (s0 - s1)                                 # crossing along the path
+                cx, cy = px + t * (ex - px), py + t * (ey - py)
+                tx, ty = b[k, 0] - a[k, 0], b[k, 1] - a[k, 1]
+                f = ((cx - a[k, 0]) * tx + (cy - a[k, 1]) * ty) / (tx * tx + ty * ty)
+                if f < 0.0 or f > 1.0 or t >= tau:
+                    continue
+                first, tau = k, t
+            if first < 0:
+                break
+            nx, ny = nout[first, 0], nout[first, 1]
+            s1 = (ex - a[first, 0]) * nx + (ey - a[first, 1]) * ny
+            px, py = px + tau * (ex - px), py + tau * (ey - py)    # on the surface
+            x[i, 0] = ex - 2.0 * s1 * nx
+            x[i, 1] = ey - 2.0 * s1 * ny
+            un = u[i, 0] * nx + u[i, 1] * ny
+            if un > 0.0:
+                u[i, 0] -= un * nx
+                u[i, 1] -= un * ny
+            last = first
+            count += 1
+    return count
 
 
 def fluid_block(lower, upper, l0) -> np.ndarray:

@@ -18,7 +18,7 @@ from . import operators as ops
 from .case import Case
 from .geometry import WallSurfaces
 from .kernels import KERNELS, lattice_constants
-from .neighbours import VerletLists, cell_order, max_displacement
+from .neighbours import VerletLists, cell_order
 from .particles import DUMMY, FLUID, Particles
 
 
@@ -100,13 +100,10 @@ class Stepper:
         self.n_ghost = 0
         self.escaped = []          # (time, id, position, velocity) of the first that left (rank 0)
         # Verlet skin of the step's single neighbour search: a step moves a particle by at
-        # most about courant * l0, a pair closes in by twice that, plus list_margin; the
+        # most about courant * l0, a pair closes in by twice that, plus 0.3 l0 of slack; the
         # halo reaches that far beyond re_max (at least l0)
         self.skin = (2.0 * case.time.courant + 0.3) * case.l0
         self.halo_margin = max(1.0 * case.l0, self.skin)
-        # lists at r* hold pairs up to list_margin beyond the radii: the collision pass
-        # moves particles by dt |du| (a few hundredths of l0), so they need no new filter.
-        self.list_margin = 0.1 * case.l0
         # True when particles changed rank or left since the last PPE solve (decided
         # collectively by migrate and the removal), so the solver must rebuild
         self.layout_changed = True
@@ -135,10 +132,9 @@ class Stepper:
 
     def _neighbours(self, verlet, x):
         """Neighbour lists of the owned rows among all local particles at positions x:
-        within re_max (for the re_lap operators) and its re_n part (everything else),
-        with room for the collision pass's small moves (``list_margin``)."""
+        within re_max (for the re_lap operators) and its re_n part (everything else)."""
         with self.timers.phase("neighbours"):
-            return verlet.at(x, self.list_margin)
+            return verlet.at(x)
 
     # -- the step ----------------------------------------------------------
     def step(self):
@@ -192,18 +188,21 @@ class Stepper:
                                                    c.lap_coef)
             u_star = np.where(fluid[:, None], p.u + dt * acc, 0.0)
             x_star = p.x + dt * u_star
-        Xs, Us = self._exchange(halo, x_star, u_star)
-        (ptr, idx), (sptr, sidx) = self._neighbours(verlet, Xs)
         if s.collision:
+            # swept over the step from x^t with u* (operators.collision_impulse): pairs
+            # that come closer than the collision distance at any moment of the step
+            (Us,) = self._exchange(halo, u_star)
             with self.timers.phase("operators"):
-                du = ops.collision_impulse(Xs, Us, K == FLUID, sptr, sidx, no,
-                                           s.collision_distance * c.l0, s.restitution)
+                d_col = s.collision_distance * c.l0
+                reach = d_col + 2.0 * dt * (np.sqrt((Us ** 2).sum(axis=1)).max() if len(Us) else 0.0)
+                # such a pair is within reach at x^t: the re_n list holds it if reach < re_n
+                cptr, cidx = (sptr, sidx) if reach < c.re_n else (ptr, idx)
+                du = ops.collision_impulse(X, Us, K == FLUID, cptr, cidx, no, d_col,
+                                           s.restitution, dt)
                 u_star = u_star + du
                 x_star = x_star + dt * du
-            Xs_old = Xs
-            Xs, Us = self._exchange(halo, x_star, u_star)
-            if 2.0 * max_displacement(Xs, Xs_old) >= self.list_margin:
-                (ptr, idx), (sptr, sidx) = self._neighbours(verlet, Xs)
+        Xs, Us = self._exchange(halo, x_star, u_star)
+        (ptr, idx), (sptr, sidx) = self._neighbours(verlet, Xs)
         moved = dist.max(np.abs(x_star - p.x).max() if no else 0.0)
         if 2.0 * moved > self.halo_margin:
             raise Unstable(f"particles moved {moved:.3g} m in one step, more than the halo "
@@ -242,8 +241,7 @@ class Stepper:
                                       fluid, surface, dt)
         if self.wall_surfaces is not None:
             with self.timers.phase("operators"):
-                self.wall_reflections += self.wall_surfaces.reflect(x_new, u_new, fluid,
-                                                                    0.75 * c.l0)
+                self.wall_reflections += self.wall_surfaces.reflect(p.x, x_new, u_new, fluid)
         p.u, p.x, p.p, p.surface = u_new, x_new, pres, surface
         self.n_star = n_star
         self.extra_searches += verlet.fresh_searches

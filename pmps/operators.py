@@ -212,35 +212,51 @@ def gradient_original(x, p, indptr, indices, nrows, use, re, kernel, n0, rows):
 
 
 @numba.njit(cache=True)
-def collision_impulse(x, u, movable, indptr, indices, nrows, dist, restitution):
-    """Velocity change of the collision model (Koshizuka group's sample code).
+def collision_impulse(x, u, movable, indptr, indices, nrows, dist, restitution, dt):
+    """Velocity change of the collision model (Koshizuka group's sample code), swept over
+    the step.
 
-    For each movable row i and neighbour j closer than ``dist`` [m] that approach each
-    other (closing speed v_n > 0 along r_ij), i loses (1 + e) m_j/(m_i + m_j) v_n along
-    the unit vector r_ij: equal masses for two fluid particles, an immovable j (wall)
-    counts as infinitely heavy.  Computed from the velocities before any change
-    (Jacobi form).  Returns du (nrows, d).
+    The particles move from x with the velocities u for dt [s]; each movable row i and
+    neighbour j that approach each other (closing speed v_n > 0 along r_ij at x) and come
+    closer than ``dist`` [m] at some moment of that motion collide: i loses
+    (1 + e) m_j/(m_i + m_j) v_n along the unit vector r_ij: equal masses for two fluid
+    particles, an immovable j (wall) counts as infinitely heavy.  dt = 0 is the pointwise
+    model (pairs closer than dist at x).  The sweep catches a pair that would pass
+    through each other within one step: two splash particles 0.67 l0 apart closing at
+    1.1 l0 a step (Courant 0.6) ended 0.07 l0 apart, and the PPE threw them apart at
+    47 m/s (2 mm dam break).  Computed from the velocities before any change (Jacobi
+    form).  Returns du (nrows, d).
     """
     dim = x.shape[1]
     du = np.zeros((nrows, dim))
+    d2max = dist * dist
     for i in range(nrows):
         if not movable[i]:
             continue
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
             r2 = dist2(x, i, j)
-            if r2 >= dist * dist or r2 == 0.0:
+            if r2 == 0.0:
+                continue
+            # closing rate r.v with r = x_j - x_i, v = u_i - u_j, and |v|^2
+            rv = 0.0
+            vv = 0.0
+            for a in range(dim):
+                va = u[i, a] - u[j, a]
+                rv += (x[j, a] - x[i, a]) * va
+                vv += va * va
+            if rv <= 0.0:
+                continue
+            # closest distance while r(s) = r - s v, 0 <= s <= dt
+            s = min(dt, rv / vv)
+            if r2 - 2.0 * s * rv + s * s * vv >= d2max:
                 continue
             r = np.sqrt(r2)
-            vn = 0.0
-            for a in range(dim):
-                vn += (u[i, a] - u[j, a]) * (x[j, a] - x[i, a]) / r
-            if vn <= 0.0:
-                continue
+            vn = rv / r
             share = 0.5 if movable[j] else 1.0
-            s = (1.0 + restitution) * share * vn
+            c = (1.0 + restitution) * share * vn / r
             for a in range(dim):
-                du[i, a] -= s * (x[j, a] - x[i, a]) / r
+                du[i, a] -= c * (x[j, a] - x[i, a])
     return du
 
 

@@ -299,26 +299,30 @@ def test_reflect_puts_crossed_particles_back_and_leaves_the_rest():
     case = from_dict(tank([{"type": "rectangle", "lower": [0.0, 0.0], "upper": [0.2, 0.2],
                             "open_top": True}]))
     walls = geometry.WallSurfaces(case)
-    x = np.array([[0.10, -0.002],    # 0.2 l0 behind the floor, moving down: put back
-                  [0.10, -0.009],    # 0.9 l0 behind it: deeper than 0.75 l0, left alone
-                  [-0.001, 0.203],   # over the left wall's free top end: spilling, left alone
-                  [0.05, 0.05],      # in the water
-                  [0.203, 0.05],     # 0.3 l0 behind the right wall, moving back in: put back
-                  [-0.002, -0.002],  # behind the bottom-left corner: through the corner
-                  [0.10, -0.002]])   # not a row (wall particle): left alone
+    x0 = np.array([[0.10, 0.001],    # crosses the floor, ends 0.2 l0 behind it: put back
+                   [0.10, 0.004],    # crosses it by 1.4 l0 in one step: put back too
+                   [0.002, 0.199],   # over the left wall's free top end: spilling, left alone
+                   [0.05, 0.05],     # in the water
+                   [0.199, 0.05],    # 0.3 l0 behind the right wall, already moving back in
+                   [0.002, 0.001],   # through the bottom-left corner: both walls
+                   [0.10, 0.001],    # not a row (wall particle): left alone
+                   [-0.003, 0.1]])   # outside the tank (spilled), moving on: left alone
+    x = np.array([[0.10, -0.002], [0.10, -0.010], [-0.001, 0.203], [0.05, 0.04],
+                  [0.203, 0.05], [-0.002, -0.002], [0.10, -0.002], [-0.004, 0.09]])
     u = np.array([[0.3, -1.0], [0.0, -1.0], [-1.0, 0.0], [0.0, -1.0], [-0.5, 0.2],
-                  [-1.0, -1.0], [0.0, -1.0]])
-    rows = np.array([True] * 6 + [False])
+                  [-1.0, -1.0], [0.0, -1.0], [-0.1, -1.0]])
+    rows = np.array([True] * 6 + [False, True])
     x1, u1 = x.copy(), u.copy()
-    n = walls.reflect(x1, u1, rows, 0.75 * L0)
-    assert n == 3
+    n = walls.reflect(x0, x1, u1, rows)
+    assert n == 5                                 # the corner path is mirrored twice
     np.testing.assert_allclose(x1[0], [0.10, 0.002], atol=1e-15)
     np.testing.assert_allclose(u1[0], [0.3, 0.0], atol=1e-15)       # into-wall part removed
+    np.testing.assert_allclose(x1[1], [0.10, 0.010], atol=1e-15)
     np.testing.assert_allclose(x1[4], [0.197, 0.05], atol=1e-15)
     np.testing.assert_allclose(u1[4], [-0.5, 0.2], atol=1e-15)      # already moving away: kept
     np.testing.assert_allclose(x1[5], [0.002, 0.002], atol=1e-15)
     np.testing.assert_allclose(u1[5], [0.0, 0.0], atol=1e-15)
-    for i in (1, 2, 3, 6):
+    for i in (2, 3, 6, 7):
         assert (x1[i] == x[i]).all() and (u1[i] == u[i]).all()
 
 
@@ -331,10 +335,11 @@ def test_reflect_around_a_closed_obstacle():
                  "open_top": True}, block],
                fluid=[{"lower": [0.0, 0.0], "upper": [0.2, 0.06]}])
     walls = geometry.WallSurfaces(from_dict(raw))
-    x = np.array([[0.1, 0.122], [0.1, 0.118], [0.1, 0.1]])   # outside, 0.2 l0 in, deep inside
+    x0 = np.array([[0.1, 0.124], [0.1, 0.121], [0.1, 0.1]])
+    x = np.array([[0.1, 0.122], [0.1, 0.118], [0.1, 0.099]])   # stays out, goes in, inside
     u = np.array([[0.0, -1.0], [0.0, -1.0], [0.0, -1.0]])
-    n = walls.reflect(x, u, np.ones(3, bool), 0.75 * L0)
+    n = walls.reflect(x0, x, u, np.ones(3, bool))
     assert n == 1
     np.testing.assert_allclose(x[1], [0.1, 0.122], atol=1e-15)
     np.testing.assert_allclose(u[1], [0.0, 0.0], atol=1e-15)
-    assert (x[0] == [0.1, 0.122]).all() and (x[2] == [0.1, 0.1]).all()
+    assert (x[0] == [0.1, 0.122]).all() and (x[2] == [0.1, 0.099]).all()
