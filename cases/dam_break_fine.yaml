@@ -45,8 +45,8 @@ time:
   # 2 ranks, Courant 0.4 / 0.6: front RMS error 0.218 / 0.226 a, 625 / 490 steps; 8 and
   # 4 mm to 2.5 s and 2 mm to 1 s at 0.6 with no particle lost and none left in a wall;
   # it needs the collision model above, which catches pairs that would pass through each
-  # other within a step: pmps/case.py PRESET_COURANT has the runs), 0.2 for the original
-  # (at 0.4 one 8 mm run in nine blew up at t = 0.74 s).
+  # other within a step: pmps/case.py PRESET_COURANT has the runs), 0.4 for the original
+  # (0.2 before the swept collision model: at 0.4 one 8 mm run in nine blew up then).
   dt_max: 1.0e-3
 output:
   interval: 0.05

@@ -236,7 +236,7 @@ SCHEMA = {
         {
             "end": Key("float+", REQUIRED, "End time of the run [s]."),
             "courant": Key("float+", None, "Courant number C: dt <= C l0 / max|u|; default "
-                           "from scheme.preset: 0.6 improved, 0.2 original (section "
+                           "from scheme.preset: 0.6 improved, 0.4 original (section "
                            "'Schemes' of README)."),
             "dt_max": Key("float+", 1.0e-3, "Largest time step [s]."),
             "dt_min": Key("float+", 1.0e-7, "Smallest time step [s]; a run that needs less "
@@ -427,11 +427,14 @@ PRESETS = {
 # 0.265 a, probe B 0.020 (at 0.4 before: 3654 steps, 0.265 a, 0.025).  4 mm to 0.38 s,
 # C = 0.4 / 0.6: front 0.218 / 0.226 a, 625 / 490 steps; to 2.5 s nothing lost at 0.4,
 # 0.5 and 0.6 (4 and 8 mm; before, 0.5 lost two at 4 mm).  Above 0.6 dt_max binds (0.8,
-# before the change: 459 against 462 steps).  The original is marginal at 0.4 (8 mm to
-# 1 s: 1 of 9 runs that differ only by rounding blew up at t = 0.74 s, a pair closing to
-# 0.33 l0 in one step, past the pointwise collision model) and ran at 0.2 in all four
-# runs tried.
-PRESET_COURANT = {"improved": 0.6, "original": 0.2}
+# before the change: 459 against 462 steps).  Original: 0.4 (0.2 before: with the pointwise
+# model 1 of 9 8 mm runs to 1 s that differ only by rounding blew up at 0.4, at t = 0.74 s,
+# a pair closing to 0.33 l0 in one step, the same pass-through).  With the swept model, at
+# 0.4, 2 ranks: 8 mm to 1 s on 1 and 2 ranks and with three 1e-6 l0 jitters, to 2.5 s,
+# 4 mm to 1 and 2.5 s, 2 mm to 1 s: all finish, nothing lost, no particle in a wall; 4 mm
+# to 1 s front 0.281 a, probe B 0.108 (0.300 a, 0.253 at 0.2 in 3126 instead of 1594
+# steps); 2 mm 3250 instead of 7033 steps, 0.316 a, B 0.174 (0.322 a, 0.441).
+PRESET_COURANT = {"improved": 0.6, "original": 0.4}
 
 
 @dataclass(frozen=True)

@@ -277,8 +277,10 @@ def test_defaults_are_filled():
     assert case.physics.gravity == (0.0, -9.81)
     assert case.physics.density == 1000.0
     assert case.scheme.re_n == 2.1 and case.scheme.re_lap == 3.1     # improved preset
+    del raw["time"]["courant"]                                        # from the preset
+    assert from_dict(raw).time.courant == 0.6
     raw["scheme"] = {"preset": "original"}
-    assert from_dict(raw).scheme.re_lap == 4.0 and from_dict(raw).time.courant == 0.2
+    assert from_dict(raw).scheme.re_lap == 4.0 and from_dict(raw).time.courant == 0.4
     raw["scheme"] = {"preset": "original", "re_lap": 3.5}
     assert from_dict(raw).scheme.re_lap == 3.5                        # the file wins
     assert case.scheme.collision_distance == 0.5 and case.scheme.restitution == 0.2

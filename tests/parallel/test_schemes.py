@@ -203,9 +203,10 @@ def test_dam_break_volume_and_particles_conserved(dam_break):
 def test_dam_break_floor_pressure_close_to_hydrostatic_late(dam_break):
     """By t = 2.5 s the water still sloshes: probe B's time mean over the last sloshing
     period (1.4 s) against rho g times the time mean of the water depth above it.
-    Measured: 0.957 on 2 ranks, 0.940 on 1 (4 mm, 2 ranks: 0.992); with the earlier
-    defaults (re_lap 4.0) over the last 0.5 s alone 1.061, the depth then rising as a wave
-    arrives: hydrostatic only on average, so within 10 %."""
+    Measured: 0.970 on 2 ranks, 0.965 on 1 (4 mm, 2 ranks: 1.004); at Courant 0.4 with the
+    pointwise collision model 0.957 / 0.940 (4 mm: 0.992); with re_lap 4.0 over the last
+    0.5 s alone 1.061, the depth then rising as a wave arrives: hydrostatic only on
+    average, so within 10 %."""
     assert abs(dam_break["improved"]["floor"][0] - 1.0) < 0.1, dam_break["improved"]["floor"]
 
 
