@@ -112,6 +112,7 @@ class Run:
         t_wall0 = time.perf_counter()
         next_frame, next_probe = 0.0, 0.0
         last_progress = t_wall0
+        ref = None
         eps = 1e-12
         self.status = "running"
         try:
@@ -133,8 +134,12 @@ class Run:
                 with st.timers.phase("monitors"):
                     self.check_walls()
                 now = time.perf_counter()
+                if ref is None:
+                    # rate and ETA count from the end of the first step: it includes
+                    # numba's compilation on a first run
+                    ref = (now, st.t, st.step_count)
                 if not self.quiet and case.output.progress and now - last_progress > case.output.progress:
-                    self._progress(now - t_wall0)
+                    self._progress(now, ref)
                     last_progress = now
             self.status = "finished"
         except BaseException as e:  # keep what was written, record why it stopped
@@ -159,13 +164,20 @@ class Run:
                            "ranks": self.dist.size, "steps": self.stepper.step_count,
                            "time": self.stepper.t}, f, indent=1)
 
-    def _progress(self, elapsed):
+    def _progress(self, now, ref):
+        """One progress line; rate and ETA from the steps since ``ref`` = (wall time,
+        simulated time, step count) at the end of the first step."""
         st, end = self.stepper, self.case.time.end
-        rate = st.step_count / elapsed if elapsed > 0 else 0.0
-        eta = elapsed * (end - st.t) / st.t if st.t > 0 else float("nan")
         its = st.ppe_iterations[-1] if st.ppe_iterations else 0
-        print(f"pmps: t = {st.t:.4f} / {end:g} s  step {st.step_count}  dt = {st.dt:.2e} s  "
-              f"{rate:.1f} steps/s  PPE its {its}  ETA {eta:.0f} s", flush=True)
+        head = (f"pmps: t = {st.t:.4f} / {end:g} s  step {st.step_count}  dt = {st.dt:.2e} s  "
+                f"PPE its {its}")
+        wall, t0, n0 = now - ref[0], ref[1], ref[2]
+        if st.step_count == n0 or wall <= 0.0 or st.t <= t0:
+            print(head + "  (first step: includes numba's compilation on a first run)", flush=True)
+            return
+        rate = (st.step_count - n0) / wall
+        eta = wall * (end - st.t) / (st.t - t0)
+        print(head + f"  {rate:.1f} steps/s  ETA {eta:.0f} s", flush=True)
 
     def summary(self):
         st, dist = self.stepper, self.dist

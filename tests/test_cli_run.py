@@ -55,3 +55,20 @@ def test_blow_up_stops_with_status_1_and_keeps_the_files(tmp_path):
     s = json.loads((out / "summary.json").read_text())
     assert s["status"].startswith("failed at t =")
     assert (out / "state.h5").is_file() and (out / "probes.csv").stat().st_size > 0
+
+
+def test_progress_rate_and_eta_count_from_the_first_step(capsys):
+    """The first step includes numba's compilation on a first run: its line gives no rate
+    or ETA, and later lines measure from its end."""
+    from types import SimpleNamespace
+    from pmps.run import Run
+    st = SimpleNamespace(t=0.001, dt=1e-3, step_count=1, ppe_iterations=[24])
+    run = SimpleNamespace(stepper=st, case=SimpleNamespace(time=SimpleNamespace(end=1.0)))
+    ref = (100.0, 0.001, 1)                       # wall time, t, steps at the first step's end
+    Run._progress(run, 100.0, ref)
+    first = capsys.readouterr().out
+    assert "first step" in first and "ETA" not in first
+    st.t, st.step_count = 0.201, 201              # 200 steps, 0.2 s simulated in 2 s of wall
+    Run._progress(run, 102.0, ref)
+    line = capsys.readouterr().out
+    assert "100.0 steps/s" in line and "ETA 8 s" in line    # 0.799 s left at 0.1 s per s
