@@ -194,7 +194,8 @@ class Stepper:
             (Us,) = self._exchange(halo, u_star)
             with self.timers.phase("operators"):
                 d_col = s.collision_distance * c.l0
-                reach = d_col + 2.0 * dt * (np.sqrt((Us ** 2).sum(axis=1)).max() if len(Us) else 0.0)
+                vmax = np.sqrt((Us ** 2).sum(axis=1)).max() if len(Us) else 0.0
+                reach = d_col + 2.0 * dt * vmax
                 # such a pair is within reach at x^t: the re_n list holds it if reach < re_n
                 cptr, cidx = (sptr, sidx) if reach < c.re_n else (ptr, idx)
                 du = ops.collision_impulse(X, Us, K == FLUID, cptr, cidx, no, d_col,
