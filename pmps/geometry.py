@@ -35,6 +35,18 @@ class Polyline:
         t /= np.linalg.norm(t, axis=1)[:, None]
         return np.column_stack([t[:, 1], -t[:, 0]])  # right of travel = away from fluid
 
+    @property
+    def fluid_inside(self):
+        """Closed lines: the fluid is inside (a container, travelled counter-clockwise) or
+        outside (an obstacle, clockwise)."""
+        a, b = self.segments()
+        return float(np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1])) > 0.0
+
+    def dry_closed(self, x):
+        """Closed lines: True for the points (N, 2) on the dry side (even-odd rule)."""
+        out = outside_closed(x, self)
+        return out if self.fluid_inside else ~out
+
 
 def wall_polyline(w) -> Polyline:
     """The wall surface of a case's wall entry, oriented with the fluid on the left."""
@@ -273,7 +285,7 @@ def generate(case: Case):
         side = np.einsum("ij,ij->i", xf - a[seg], line.outward_normals()[seg])
         wrong = side > 0
         if line.closed:
-            wrong = outside_closed(xf, line)
+            wrong = line.dry_closed(xf)
         if wrong.any():
             j = int(np.argmax(wrong))
             raise CaseError(f"fluid[{owner[j]}]: lies behind walls[{i}] (fluid particle at "

@@ -71,7 +71,7 @@ class WallLines:
             return bad
         for line in self.lines:
             if line.closed:
-                bad |= geometry.outside_closed(x, line)
+                bad |= line.dry_closed(x)
                 a, b = line.segments()
                 d, _ = geometry.distance_to_segments(x, a, b)
                 bad |= d < 1e-12

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
+from pmps.monitors import WallLines
 from pmps import geometry
 from pmps.case import CaseError, from_dict, load
 from pmps.particles import DUMMY, FLUID, WALL
@@ -162,6 +163,28 @@ def test_closed_rectangle_adds_the_lid():
     assert len(lid) >= 20                               # a wall row along the lid
     assert (kc == WALL).sum() > (ko == WALL).sum()
     assert ((ko == WALL) & (xo[:, 1] > 0.15)).sum() == 0
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_closed_polyline_obstacle(side):
+    """A closed polyline with the fluid outside (an obstacle, here just above the water) is
+    accepted, its wall row lies inside it, and the wall-line check calls its inside dry;
+    the same block travelled the other way (fluid inside) is a container the water is not
+    in."""
+    block = [[0.08, 0.11], [0.08, 0.14], [0.12, 0.14], [0.12, 0.11], [0.08, 0.11]]  # clockwise
+    pts = block if side == "left" else block[::-1]
+    walls = [OPEN_RECT[0], {"type": "polyline", "points": pts, "fluid_side": side}]
+    case = from_dict(tank(walls))
+    x, kind = generate(case)
+    inner = (x[:, 0] > 0.08) & (x[:, 0] < 0.12) & (x[:, 1] > 0.11) & (x[:, 1] < 0.14)
+    assert (kind[inner] == WALL).sum() >= 6 and ((kind == FLUID) & inner).sum() == 0
+    lines = WallLines(case)
+    assert lines.behind(np.array([[0.10, 0.125], [0.10, 0.10], [0.05, 0.125]])).tolist() == \
+        [True, False, False]
+    other = "right" if side == "left" else "left"
+    walls[1] = {"type": "polyline", "points": pts, "fluid_side": other}
+    with pytest.raises(CaseError, match=r"walls\[1\]"):
+        generate(from_dict(tank(walls)))
 
 
 # ---------------------------------------------------------------------------
