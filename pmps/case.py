@@ -101,7 +101,8 @@ SCHEMA = {
         },
         "Walls. The coordinates are the physical wall surface; pmps places one row of wall "
         "particles l0/2 behind it (so the first fluid row, l0/2 in front, is l0 away) and, "
-        "for the dummy wall model, rows of dummy particles behind that.",
+        "for the dummy wall model, rows of dummy particles behind that. A closed polyline "
+        "is a container (fluid inside) or, with the fluid on its outside, an obstacle.",
         many=True,
     ),
     "physics": Section(
