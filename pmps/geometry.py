@@ -9,6 +9,7 @@ polylines (a rectangle is a closed one); the particle arrays are (N, d).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numba
 import numpy as np
@@ -35,10 +36,10 @@ class Polyline:
         t /= np.linalg.norm(t, axis=1)[:, None]
         return np.column_stack([t[:, 1], -t[:, 0]])  # right of travel = away from fluid
 
-    @property
+    @cached_property
     def fluid_inside(self):
         """Closed lines: the fluid is inside (a container, travelled counter-clockwise) or
-        outside (an obstacle, clockwise)."""
+        outside (an obstacle, clockwise); computed once (the wall check asks every step)."""
         a, b = self.segments()
         return float(np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1])) > 0.0
 

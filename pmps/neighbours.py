@@ -191,9 +191,9 @@ class VerletLists:
     Every operator skips neighbours beyond its own radius, so a list may hold more
     pairs than needed, never fewer.  The candidates are searched once, at the step's
     first positions ``x``, within ``radius + skin`` (and, from the same sweep, the exact
-    list within ``inner``): they serve as they are at those positions, and lists at later positions of the same particles are filtered from
-    them (within radius + margin and inner + margin) while every local particle (owned
-    and ghost) has moved less than (skin - margin)/2 since; otherwise a fresh search
+    list within ``inner``): they serve as they are at those positions, and the exact lists
+    at later positions of the same particles are filtered from them while every local
+    particle (owned and ghost) has moved less than skin/2 since; otherwise a fresh search
     runs.  Each rank decides alone: it holds every position that enters its own rows.
     """
 
@@ -207,16 +207,14 @@ class VerletLists:
                                                                origin, inner=inner)
         self.fresh_searches = 0
 
-    def at(self, x, margin=0.0):
-        """((indptr, indices), (indptr_in, indices_in)): every pair within radius and
-        inner at positions x (same particles), and perhaps some up to ``margin`` [m]
-        beyond, so that the lists still hold while no particle moves more than margin/2."""
+    def at(self, x):
+        """((indptr, indices), (indptr_in, indices_in)): the pairs within radius and inner
+        at positions x (same particles)."""
         moved = max_displacement(x, self.x0)
-        r, r_in = self.radius + margin, self.inner + margin
-        if 2.0 * moved + margin < self.skin:
-            return filter_lists(x, self.nrows, self.candidates, r, r_in)
+        if 2.0 * moved < self.skin:
+            return filter_lists(x, self.nrows, self.candidates, self.radius, self.inner)
         self.fresh_searches += 1
-        return neighbour_lists(x, self.nrows, r, self.origin, inner=r_in)
+        return neighbour_lists(x, self.nrows, self.radius, self.origin, inner=self.inner)
 
 
 def cell_order(x, origin, cell):

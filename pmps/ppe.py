@@ -97,8 +97,8 @@ class PressureSolver:
             A = PETSc.Mat().createAIJWithArrays(size, csr, comm=self.comm)
         else:
             A = PETSc.Mat().createAIJ(size=size, csr=csr, comm=self.comm)
+        # both constructors assemble the matrix
         A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
-        A.assemble()
         return A
 
     def _ksp_for(self, A, N, same_layout):

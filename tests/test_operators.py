@@ -312,14 +312,11 @@ def test_verlet_lists_fall_back_to_a_search_beyond_the_skin(x2):
     origin = x2.min(axis=0) - 1.0
     v = neighbours.VerletLists(x2, 45, RE_LAP, RE_N, 0.5 * L0, origin)
     assert csr_rows(*v.inner_at_start) == neighbours_np(x2, 45, RE_N)
-    small = x2 + 0.1 * L0                   # 2 * 0.14 l0 + margin 0.1 l0 < skin: filtered
-    (p, i), (p2, i2) = v.at(small, margin=0.1 * L0)
+    small = x2 + 0.1 * L0                   # 2 * 0.14 l0 < skin: filtered
+    (p, i), (p2, i2) = v.at(small)
     assert v.fresh_searches == 0
-    # a superset within radius + margin, holding every pair within the radius
-    got = csr_rows(p, i)
-    want = neighbours_np(small, 45, RE_LAP)
-    wide = neighbours_np(small, 45, RE_LAP + 0.1 * L0)
-    assert all(w <= g <= ww for g, w, ww in zip(got, want, wide))
+    assert csr_rows(p, i) == neighbours_np(small, 45, RE_LAP)
+    assert csr_rows(p2, i2) == neighbours_np(small, 45, RE_N)
     rng = np.random.default_rng(3)
     far = x2 + rng.uniform(-0.5, 0.5, x2.shape) * L0         # some move > skin/2
     (p, i), _ = v.at(far)
