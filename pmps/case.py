@@ -102,7 +102,9 @@ SCHEMA = {
         "Walls. The coordinates are the physical wall surface; pmps places one row of wall "
         "particles l0/2 behind it (so the first fluid row, l0/2 in front, is l0 away) and, "
         "for the dummy wall model, rows of dummy particles behind that. A closed polyline "
-        "is a container (fluid inside) or, with the fluid on its outside, an obstacle.",
+        "is a container (fluid inside) or, with the fluid on its outside, an obstacle; "
+        "an obstacle must be more than l0 across (more than (2 dummy_rows + 1) l0 with "
+        "dummy rows), or its rows would turn inside out (a case error).",
         many=True,
     ),
     "physics": Section(

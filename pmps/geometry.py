@@ -296,7 +296,9 @@ def generate(case: Case):
     tags = [[] for _ in range(nrows)]
     for i, line in enumerate(lines):
         for k in range(nrows):
-            pts = points_along(offset_polyline(line, (0.5 + k) * l0), l0)
+            row = offset_polyline(line, (0.5 + k) * l0)
+            _check_offset(line, row, i, (0.5 + k) * l0, dummy=k > 0)
+            pts = points_along(row, l0)
             rows[k].append(pts)
             tags[k].append(np.full(len(pts), i))
     empty = np.zeros((0, 2))
@@ -318,6 +320,23 @@ def generate(case: Case):
                         f"{_fmt(xs[j])} falls outside the domain (leave "
                         f"{(case.scheme.dummy_rows + 1) * l0:.4g} m behind each wall)")
     return np.ascontiguousarray(xs), kind, wall
+
+
+def _check_offset(line, row, i, s, dummy):
+    """A row of particles s behind the wall surface exists only where the solid is more
+    than 2 s across: the offset turns a segment back on itself (a closed obstacle thinner
+    than that, a notch narrower) and would put particles on the fluid side."""
+    a, b = line.segments()
+    ra, rb = row.segments()
+    back = np.einsum("ij,ij->i", rb - ra, b - a) <= 0.0
+    if back.any():
+        k = int(np.argmax(back))
+        what = ("its dummy rows reach" if dummy else "its wall particle row lies")
+        fix = ("use fewer scheme.dummy_rows or the single-layer wall model" if dummy
+               else "refine particles.l0")
+        raise CaseError(f"walls[{i}]: too thin near {_fmt(0.5 * (a[k] + b[k]))}: {what} "
+                        f"{s:.4g} m behind the surface, so the solid must be more than "
+                        f"{2 * s:.4g} m across there; make it wider or {fix}")
 
 
 def outside_closed(x, line):

@@ -174,7 +174,8 @@ def test_closed_polyline_obstacle(side):
     block = [[0.08, 0.11], [0.08, 0.14], [0.12, 0.14], [0.12, 0.11], [0.08, 0.11]]  # clockwise
     pts = block if side == "left" else block[::-1]
     walls = [OPEN_RECT[0], {"type": "polyline", "points": pts, "fluid_side": side}]
-    case = from_dict(tank(walls))
+    # the wall row only: 3 dummy rows would need a block 7 l0 across (next test)
+    case = from_dict(tank(walls, dummy_rows=0))
     x, kind = generate(case)
     inner = (x[:, 0] > 0.08) & (x[:, 0] < 0.12) & (x[:, 1] > 0.11) & (x[:, 1] < 0.14)
     assert (kind[inner] == WALL).sum() >= 6 and ((kind == FLUID) & inner).sum() == 0
@@ -183,8 +184,24 @@ def test_closed_polyline_obstacle(side):
         [True, False, False]
     other = "right" if side == "left" else "left"
     walls[1] = {"type": "polyline", "points": pts, "fluid_side": other}
-    with pytest.raises(CaseError, match=r"walls\[1\]"):
-        generate(from_dict(tank(walls)))
+    with pytest.raises(CaseError, match=r"fluid\[0\]: lies behind walls\[1\]"):
+        generate(from_dict(tank(walls, dummy_rows=0)))
+
+
+@pytest.mark.parametrize("width, dummy_rows, message", [
+    (0.008, 0, r"walls\[1\]: too thin near .*wall particle row lies 0.005 m .*refine particles.l0"),
+    (0.04, 3, r"walls\[1\]: too thin near .*dummy rows reach .*scheme.dummy_rows"),
+])
+def test_obstacle_too_thin_for_its_particle_rows(width, dummy_rows, message):
+    """Rows of particles l0/2 (and for dummies further) inside a closed obstacle turn
+    inside out when it is thinner than twice their depth: the inward offset of the 0.03 m
+    block by 3.5 l0 reaches past its top and bottom into the water.  An error, not a
+    silently inverted row."""
+    x0 = 0.08
+    block = [[x0, 0.11], [x0, 0.14], [x0 + width, 0.14], [x0 + width, 0.11], [x0, 0.11]]
+    walls = [OPEN_RECT[0], {"type": "polyline", "points": block}]
+    with pytest.raises(CaseError, match=message):
+        generate(from_dict(tank(walls, dummy_rows=dummy_rows)))
 
 
 # ---------------------------------------------------------------------------
