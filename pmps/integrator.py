@@ -207,7 +207,8 @@ class Stepper:
         moved = dist.max(np.abs(x_star - p.x).max() if no else 0.0)
         if 2.0 * moved > self.halo_margin:
             raise Unstable(f"particles moved {moved:.3g} m in one step, more than the halo "
-                           f"allows ({0.5 * self.halo_margin:.3g} m): lower time.courant or dt_max")
+                           f"allows ({0.5 * self.halo_margin:.3g} m): lower time.courant or dt_max"
+                           f"{self._safeguard_hint()}")
 
         # 3-4. number density at r*, boundary conditions, PPE unknowns
         with self.timers.phase("operators"):
@@ -466,7 +467,8 @@ class Stepper:
         self.vmax = vmax
         if not np.isfinite(vmax) or vmax > case.time.max_speed:
             raise Unstable(f"a fluid particle reached {vmax:.3g} m/s at t = {self.t:.4g} s "
-                           f"(time.max_speed = {case.time.max_speed:.3g} m/s): the run is blowing up")
+                           f"(time.max_speed = {case.time.max_speed:.3g} m/s): the run is "
+                           f"blowing up{self._safeguard_hint()}")
         dt = case.time.dt_max
         if vmax > 0:
             dt = min(dt, case.time.courant * c.l0 / vmax)
@@ -474,5 +476,16 @@ class Stepper:
             dt = min(dt, 0.125 * c.l0 ** 2 / c.nu)
         if dt < case.time.dt_min:
             raise Unstable(f"time step {dt:.3g} s fell below time.dt_min = {case.time.dt_min:.3g} s "
-                           f"at t = {self.t:.4g} s (max speed {vmax:.3g} m/s): the run is blowing up")
+                           f"at t = {self.t:.4g} s (max speed {vmax:.3g} m/s): the run is "
+                           f"blowing up{self._safeguard_hint()}")
         return dt
+
+    def _safeguard_hint(self):
+        """Blow-up messages name the safeguards the case leaves off (README 'Schemes':
+        breaking, splashing flow needs them; the dam-break cases turn both on)."""
+        s = self.case.scheme
+        off = [k for k in ("collision", "clamp_negative") if not getattr(s, k)]
+        if not off:
+            return ""
+        return ("; violent flow (breaking, splash) needs the safeguards "
+                + " and ".join(f"scheme.{k}: true" for k in off) + ", off in this run")

@@ -51,10 +51,19 @@ def test_blow_up_stops_with_status_1_and_keeps_the_files(tmp_path):
     assert r.returncode == 1
     lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
     assert lines[0].startswith("pmps: run stopped:") and "max_speed" in lines[0]
+    # the case turns both safeguards on: no hint; with them off the message names them
+    assert "safeguards" not in r.stderr
     assert "Traceback" not in r.stderr
     s = json.loads((out / "summary.json").read_text())
     assert s["status"].startswith("failed at t =")
     assert (out / "state.h5").is_file() and (out / "probes.csv").stat().st_size > 0
+
+
+def test_blow_up_names_the_safeguards_left_off(tmp_path):
+    r = _pmps(ROOT / "cases" / "dam_break.yaml", "--out", tmp_path / "run", "--set",
+              "time.max_speed=0.01", "--set", "scheme.collision=false", "--quiet")
+    assert r.returncode == 1
+    assert "needs the safeguards scheme.collision: true, off in this run" in r.stderr
 
 
 def test_progress_rate_and_eta_count_from_the_first_step(capsys):
