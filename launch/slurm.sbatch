@@ -18,4 +18,7 @@ cd "${SLURM_SUBMIT_DIR:-.}"
 [ -x .venv/bin/python ] || launch/setup
 . launch/env.sh
 # Output goes to runs/<case>-<jobid>; probes.csv and summary.json are written as it runs.
-srun .venv/bin/python -m pmps "$CASE" --out "runs/$(basename "$CASE" .yaml)-${SLURM_JOB_ID:-local}" "$@"
+# A job that hit its time limit goes on from its last frame in a new job:
+#   sbatch launch/slurm.sbatch cases/dam_break.yaml --out runs/dam_break-1234 --restart
+out="runs/$(basename "$CASE" .yaml)-${SLURM_JOB_ID:-local}"
+srun .venv/bin/python -m pmps "$CASE" --out "$out" "$@"

@@ -1,6 +1,7 @@
 """Command line:  python -m pmps CASE.yaml [--out DIR] [--set KEY=VALUE ...] [PETSc options]
 
     mpirun -n 2 python -m pmps cases/hydrostatic.yaml --set time.end=0.5 -ppe_ksp_monitor
+    mpirun -n 2 python -m pmps cases/hydrostatic.yaml --restart --set time.end=2  # go on
     python -m pmps keys            # the case-file reference
     python -m pmps check CASE.yaml # validate a case and print its particle counts
     python -m pmps plot RUN [RUN ...] [--times 0.5,1.0]   # PNG plots of run directories
@@ -24,6 +25,9 @@ def _parser():
     ap.add_argument("--out", help="run directory (default runs/<case name>)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="override a case key, e.g. --set time.end=0.5 (repeatable)")
+    ap.add_argument("--restart", action="store_true",
+                    help="go on from the last frame in the run directory (after a crash, a "
+                         "job's time limit, or with a later time.end), appending to its files")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     ap.add_argument("--debug", action="store_true", help="full tracebacks on errors")
     return ap
@@ -66,15 +70,31 @@ def main(argv=None):
             counts = {k: int((kind == i).sum()) for i, k in enumerate(("fluid", "wall", "dummy"))}
             print(f"pmps: {args.case} is valid: d = {case.dim}, l0 = {case.l0} m, particles {counts}")
         return 0
-    from .run import COLLECTIVE_ERRORS, Run
+    from .run import COLLECTIVE_ERRORS, RestartError, Run
     dist.axis = case.parallel.axis
     out = args.out or os.path.join("runs", case.name)
     try:
-        run = Run(case, out, dist, quiet=args.quiet)
+        try:
+            run = Run(case, out, dist, quiet=args.quiet, restart=args.restart)
+        except RestartError as e:
+            if root:
+                print(f"pmps: {e}", file=sys.stderr)
+            return 2
         if root and not args.quiet:
             n = run.n_initial
             print(f"pmps: {case.name}: {n['fluid']} fluid, {n['wall']} wall, {n['dummy']} dummy "
                   f"particles on {dist.size} rank(s), to t = {case.time.end:g} s -> {out}", flush=True)
+        r = run.restarted_from
+        if r and r["time"] >= case.time.end - 1e-12:
+            if root:
+                print(f"pmps: {out} is already at t = {r['time']:.6g} s, time.end = "
+                      f"{case.time.end:g} s: nothing to do (--set time.end=... to go on)",
+                      flush=True)
+            return 0
+        if root and not args.quiet:
+            if r:
+                print(f"pmps: restarting from the frame at t = {r['time']:.6g} s (step "
+                      f"{r['step']})", flush=True)
         run.run()
     except COLLECTIVE_ERRORS as e:
         if root:

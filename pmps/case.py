@@ -251,7 +251,8 @@ SCHEMA = {
     ),
     "output": Section(
         {
-            "interval": Key("float+", 0.1, "Time between frames written to state.h5 [s]."),
+            "interval": Key("float+", 0.1, "Time between frames written to state.h5 [s]; the "
+                            "final state is a frame too."),
             "probe_interval": Key("float0+", 0.0, "Time between rows of probes.csv [s]; 0 "
                                   "writes a row every step."),
             "progress": Key("float0+", 5.0, "Wall-clock seconds between progress lines on "

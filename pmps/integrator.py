@@ -118,6 +118,13 @@ class Stepper:
                               and case.dim == 2 and case.walls else None)
         self.wall_reflections = 0      # on this rank
 
+    def resume(self, t, step, left_domain):
+        """Go on from a saved state at time t after ``step`` steps (the particles given to
+        the constructor are that state): the next step is the one the run would have
+        taken."""
+        self.t, self.step_count, self.left_domain = float(t), int(step), int(left_domain)
+        self.dt = self._next_dt()
+
     # -- helpers -----------------------------------------------------------
     def _exchange(self, halo, *owned):
         with self.timers.phase("exchange"):

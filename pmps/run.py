@@ -2,7 +2,8 @@
 
 Writes into the run directory: state.h5 + state.xdmf (frames), probes.csv, summary.json
 and case.yaml (the validated case, as run).  On any failure the files written so far
-stay readable and summary.json records what stopped the run.
+stay readable and summary.json records what stopped the run.  A restarted run goes on
+from the last frame of its run directory, appending to the same files.
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from .case import Case
 from .integrator import Stepper, Unstable
 from .monitors import WallLines, monitor_values
 from .io import ProbeTable, StateFile, write_xdmf
+from .io.hdf5 import read_last_frame
 from .particles import DUMMY, FLUID, KIND_NAMES, Particles
 from .parallel import Distributor
 from .ppe import PressureSolver, SolverError
@@ -28,15 +30,44 @@ from .ppe import PressureSolver, SolverError
 COLLECTIVE_ERRORS = (Unstable, SolverError, KeyboardInterrupt)
 
 
-def initial_particles(case: Case, dist: Distributor) -> Particles:
-    """Generate the case's particles (identically on every rank) and keep this rank's slab."""
+class RestartError(ValueError):
+    """The run directory holds no state this case can go on from."""
+
+
+def initial_particles(case: Case, dist: Distributor, frame=None) -> Particles:
+    """Generate the case's particles (identically on every rank) and keep this rank's slab;
+    with ``frame`` (a state.h5 frame, pmps.io.hdf5.read_last_frame) the particles of that
+    frame, in the state it holds."""
     x, kind, wall = geometry.generate(case)
     gid = np.arange(len(x), dtype=np.int64)
+    u, p, surface = np.zeros_like(x), np.zeros(len(x)), np.zeros(len(x), bool)
+    if frame is not None:
+        gid = _check_frame(case, frame, x, kind)
+        kind, wall = kind[gid], wall[gid]
+        x, u, p = frame["position"], frame["velocity"], frame["pressure"]
+        surface = frame["surface"].astype(bool)
     dist.cuts = _initial_cuts(x, dist)
     mine = dist.owner(x) == dist.rank
-    n = int(mine.sum())
-    return Particles(x[mine].copy(), np.zeros((n, case.dim)), np.zeros(n), kind[mine], gid[mine],
-                     wall=wall[mine])
+    return Particles(x[mine].copy(), u[mine].copy(), p[mine].copy(), kind[mine], gid[mine],
+                     surface[mine].copy(), wall[mine])
+
+
+def _check_frame(case, frame, x, kind):
+    """The frame's particle ids, after checking that they are this case's particles: the
+    same kinds, and wall and dummy particles (which never move) where the case puts them."""
+    gid = frame["id"].astype(np.int64)
+    if frame["position"].shape[1:] != (case.dim,):
+        raise RestartError(f"the saved state is {frame['position'].shape[1]}-dimensional, "
+                           f"the case {case.dim}-dimensional")
+    if len(gid) and (gid.min() < 0 or gid.max() >= len(x) or len(np.unique(gid)) != len(gid)):
+        raise RestartError("the saved particle ids are not those of this case's particles "
+                           "(changed fluid, walls or particles.l0?)")
+    fixed = frame["kind"] != FLUID
+    if (frame["kind"] != kind[gid]).any() or not np.allclose(
+            frame["position"][fixed], x[gid[fixed]], rtol=0.0, atol=1e-9 * case.l0):
+        raise RestartError("the saved wall particles are not where this case puts them "
+                           "(changed walls or particles.l0?)")
+    return gid
 
 
 def _initial_cuts(x, dist):
@@ -51,12 +82,23 @@ def _initial_cuts(x, dist):
 class Run:
     """One simulation: particles, stepper, solver and output on this rank."""
 
-    def __init__(self, case: Case, out_dir, dist=None, quiet=False):
+    def __init__(self, case: Case, out_dir, dist=None, quiet=False, restart=False):
+        """``restart``: go on from the last frame of out_dir/state.h5 (RestartError when
+        there is none, or it is not this case's), appending to the run's files."""
         self.case = case
         self.out_dir = out_dir
         self.dist = dist or Distributor(axis=case.parallel.axis)
         self.quiet = quiet or self.dist.rank != 0
-        parts = initial_particles(case, self.dist)
+        frame = None
+        if restart:
+            try:
+                frame = read_last_frame(os.path.join(out_dir, "state.h5"))
+            except ValueError as e:
+                raise RestartError(f"cannot restart from {out_dir}: {e}") from None
+            self._check_probe_columns()
+        self.restarted_from = None if frame is None else {"time": frame["time"],
+                                                           "step": frame["step"]}
+        parts = initial_particles(case, self.dist, frame)
         self.solver = PressureSolver(self.dist.comm_for_petsc(), case.solver.prefix,
                                      case.solver.options, case.solver.reuse_preconditioner)
         # scheme.gradient = balanced: its correction's graph Laplacian has a solver of its
@@ -67,9 +109,33 @@ class Run:
         self.stepper = Stepper(case, self.dist, self.solver, parts, self.balance_solver)
         self.n_initial = {KIND_NAMES[k]: self.dist.sum(int((parts.kind == k).sum()))
                           for k in KIND_NAMES}
+        if frame is not None:
+            # the counts at t = 0, and those that had left the domain before the frame
+            _, kind0, _ = geometry.generate(case)
+            n_now = sum(self.n_initial.values())
+            self.n_initial = {KIND_NAMES[k]: int((kind0 == k).sum()) for k in KIND_NAMES}
+            self.stepper.resume(frame["time"], frame["step"], len(kind0) - n_now)
         self.status = "not started"
         self.walls = WallLines(case) if case.dim == 2 else None
         self.penetration = {"max_count": 0, "steps_with_penetration": 0, "first_time": None}
+
+    def _columns(self):
+        return [p.name for p in self.case.probes] + [m.name for m in self.case.monitors]
+
+    def _check_probe_columns(self):
+        """probes.csv goes on with the same columns (checked on every rank, so that all
+        stop together)."""
+        path = os.path.join(self.out_dir, "probes.csv")
+        try:
+            with open(path) as f:
+                have = f.readline().strip()
+        except FileNotFoundError:
+            return
+        want = ",".join(["time"] + self._columns())
+        if have != want:
+            raise RestartError(f"cannot restart from {self.out_dir}: its probes.csv has the "
+                               f"columns {have!r}, this case {want!r} (probes or monitors "
+                               f"changed?)")
 
     # -- observables ---------------------------------------------------------
     def probe_values(self):
@@ -105,30 +171,42 @@ class Run:
             with open(os.path.join(self.out_dir, "case.yaml"), "w") as f:
                 yaml.safe_dump(_plain(case.to_dict()), f, sort_keys=False)
         dist.barrier()
+        t0 = self.restarted_from["time"] if self.restarted_from else None
         h5 = StateFile(os.path.join(self.out_dir, "state.h5"), dist, _plain(case.to_dict()),
-                       case.dim, case.l0)
-        columns = [p.name for p in case.probes] + [m.name for m in case.monitors]
-        probes = ProbeTable(os.path.join(self.out_dir, "probes.csv"), columns, active=root)
+                       case.dim, case.l0, resume_at=t0)
+        columns = self._columns()
+        probes = ProbeTable(os.path.join(self.out_dir, "probes.csv"), columns, active=root,
+                            resume_at=t0)
         t_wall0 = time.perf_counter()
         next_frame, next_probe = 0.0, 0.0
+        if t0 is not None:
+            # the frame and its probe row are on file: the next ones after it
+            next_frame = t0 + case.output.interval
+            pi = case.output.probe_interval
+            next_probe = (np.floor(t0 / pi + 1e-9) + 1.0) * pi if pi > 0 else t0 + 2e-12
         last_progress = t_wall0
         ref = None
         eps = 1e-12
         self.status = "running"
+
+        def write_frame():
+            with st.timers.phase("output"):
+                h5.write(st.t, st.step_count, st.parts)
+                if root:
+                    write_xdmf(os.path.join(self.out_dir, "state.xdmf"), "state.h5",
+                               h5.frames, case.dim)
         try:
             while True:
                 if st.t >= next_frame - eps:
-                    with st.timers.phase("output"):
-                        h5.write(st.t, st.step_count, st.parts)
-                        if root:
-                            write_xdmf(os.path.join(self.out_dir, "state.xdmf"), "state.h5",
-                                       h5.frames, case.dim)
+                    write_frame()
                     next_frame += case.output.interval
                 if columns and st.t >= next_probe - eps:
                     with st.timers.phase("output"):
                         probes.write(st.t, self.probe_values())
                     next_probe += case.output.probe_interval
                 if st.t >= case.time.end - eps:
+                    if h5.frames[-1][1] < st.t - eps:
+                        write_frame()     # the final state too (a restart goes on from it)
                     break
                 st.step()
                 with st.timers.phase("monitors"):
@@ -199,6 +277,7 @@ class Run:
             "steps": st.step_count,
             "time": st.t,
             "wall_time_s": getattr(self, "wall_time", None),
+            "restarted_from": self.restarted_from,
             "particles_initial": self.n_initial,
             "particles_final": counts,
             "particles_left_domain": st.left_domain,

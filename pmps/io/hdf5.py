@@ -12,7 +12,8 @@ Layout (N particles in the frame, d dimensions):
     attrs of /: case (the validated case as JSON), dim, l0, ranks
 
 Rows are in rank order (rank 0's particles first); sort by /id to follow particles.
-Each frame is flushed when written, so a run that dies keeps every finished frame.
+Each frame is flushed when written, so a run that dies keeps every finished frame, and a
+frame holds all a run needs to go on from it (``pmps CASE --restart``).
 """
 from __future__ import annotations
 
@@ -27,20 +28,33 @@ FIELDS = ("position", "velocity", "pressure", "kind", "id", "surface")
 class StateFile:
     """Collective writer of state.h5 (every method is collective)."""
 
-    def __init__(self, path, dist, case_dict, dim, l0):
+    def __init__(self, path, dist, case_dict, dim, l0, resume_at=None):
+        """A new file, or with ``resume_at`` (a frame's time [s]) the run's existing file,
+        its frames after that time dropped, new frames appended."""
         self.dist = dist
         parallel = h5py.get_config().mpi and dist.size > 1
         if dist.size > 1 and not h5py.get_config().mpi:
             raise RuntimeError("h5py was not built with MPI: run under mpirun with Debian's "
                                "python3-h5py-mpi (launch/run does)")
         kw = dict(driver="mpio", comm=dist.comm) if parallel else {}
-        self.f = h5py.File(path, "w", **kw)
+        self.f = h5py.File(path, "w" if resume_at is None else "r+", **kw)
         self.f.attrs["case"] = json.dumps(case_dict)
         self.f.attrs["dim"] = dim
         self.f.attrs["l0"] = l0
         self.f.attrs["ranks"] = dist.size
-        self.f.create_group("frames")
         self.frames = []   # (name, time, step, N) of the frames written
+        if resume_at is None:
+            self.f.create_group("frames")
+            return
+        frames = self.f["frames"]
+        for name in sorted(frames):     # the same metadata operations on every rank
+            g = frames[name]
+            if float(g.attrs["time"]) > resume_at:
+                del frames[name]
+            else:
+                self.frames.append((name, float(g.attrs["time"]), int(g.attrs["step"]),
+                                    int(g["id"].shape[0])))
+        self.f.flush()
 
     def write(self, t, step, parts):
         n = parts.n
@@ -68,6 +82,24 @@ class StateFile:
         if self.f is not None:
             self.f.close()
             self.f = None
+
+
+def read_last_frame(path):
+    """The last frame of a state.h5 (serial read, every rank may call it): a dict of the
+    FIELDS plus time and step; ValueError when the file or its frames are missing."""
+    try:
+        f = h5py.File(path, "r")
+    except OSError:
+        raise ValueError(f"no readable {path}") from None
+    with f:
+        names = sorted(f["frames"]) if "frames" in f else []
+        if not names:
+            raise ValueError(f"{path} holds no frame")
+        g = f["frames"][names[-1]]
+        d = {k: g[k][...] for k in FIELDS}
+        d["time"] = float(g.attrs["time"])
+        d["step"] = int(g.attrs["step"])
+    return d
 
 
 def read_frames(path):

@@ -6,12 +6,28 @@ from __future__ import annotations
 
 
 class ProbeTable:
-    def __init__(self, path, names, active=True):
+    def __init__(self, path, names, active=True, resume_at=None):
+        """A new table, or with ``resume_at`` [s] the run's existing one with its rows
+        after that time dropped (it must have the same columns), new rows appended."""
         self.active = active
         self.f = None
-        if active:
-            self.f = open(path, "w", buffering=1)
-            self.f.write(",".join(["time"] + list(names)) + "\n")
+        if not active:
+            return
+        header = ",".join(["time"] + list(names))
+        keep = []
+        if resume_at is not None:
+            try:
+                with open(path) as f:
+                    lines = f.read().splitlines()
+            except FileNotFoundError:
+                lines = [header]
+            if lines[:1] != [header]:
+                raise ValueError(f"{path} has the columns {lines[0] if lines else 'none'!r}, "
+                                 f"not this case's {header!r}")
+            last = float(f"{resume_at:.9g}")           # as the row at that time reads
+            keep = [ln for ln in lines[1:] if ln and float(ln.split(",", 1)[0]) <= last]
+        self.f = open(path, "w", buffering=1)
+        self.f.write("\n".join([header] + keep) + "\n")
 
     def write(self, t, values):
         if self.active:

@@ -73,3 +73,42 @@ def test_state_files_read_back_complete(comm, shared_tmp):
             ok, msg = False, str(e)
     ok, msg = comm.bcast((ok, msg), root=0)
     assert ok, msg
+
+
+def test_restart_on_more_ranks_follows_the_straight_run(comm, shared_tmp):
+    """A run made on rank 0 alone, stopped at a frame and restarted on all ranks, has the
+    frames of the run made on all ranks from the start (a frame does not depend on the
+    decomposition that wrote it); positions agree to the PPE's tolerance."""
+    from mpi4py import MPI
+    from pmps.io.hdf5 import read_frames
+
+    def case(end):
+        raw = small_tank(end=end)
+        raw["output"] = {"interval": 0.01, "probe_interval": 0.0, "progress": 0}
+        return from_dict(raw)
+
+    a, b = shared_tmp / "stopped", shared_tmp / "straight"
+    if comm.rank == 0:
+        Run(case(0.02), str(a), Distributor(MPI.COMM_SELF), quiet=True).run()
+    comm.barrier()
+    c = case(0.04)
+    Run(c, str(a), Distributor(comm, axis=c.parallel.axis), quiet=True, restart=True).run()
+    Run(c, str(b), Distributor(comm, axis=c.parallel.axis), quiet=True).run()
+    ok, msg = True, ""
+    if comm.rank == 0:
+        try:
+            fa, fb = read_frames(a / "state.h5"), read_frames(b / "state.h5")
+            assert [f["step"] for f in fa] == [f["step"] for f in fb] == [0, 10, 20, 30, 40]
+            for x, y in zip(fa, fb):
+                ia, ib = np.argsort(x["id"]), np.argsort(y["id"])
+                assert np.array_equal(x["id"][ia], y["id"][ib])
+                d = np.abs(x["position"][ia] - y["position"][ib]).max()
+                assert d < 1e-7, f"step {x['step']}: positions {d:.3g} m apart"
+            s = json.loads((a / "summary.json").read_text())
+            assert s["ranks"] == comm.size and s["restarted_from"]["step"] == 20
+            rows = np.genfromtxt(a / "probes.csv", delimiter=",", names=True)
+            assert len(rows) == 41 and (np.diff(rows["time"]) > 0).all()
+        except AssertionError as e:
+            ok, msg = False, str(e)
+    ok, msg = comm.bcast((ok, msg), root=0)
+    assert ok, msg

@@ -1,0 +1,81 @@
+"""``pmps CASE --restart``: a run goes on from the last frame of its run directory.
+
+The frame holds the whole state the step needs (positions, velocities, pressures, the
+free-surface flags; walls come from the case), so a run stopped at a frame and restarted
+follows the run that never stopped: the same frames, steps and probe rows, positions
+equal up to the PPE's tolerance (rtol 1e-6: measured 3e-10 m after 40 steps of the 8 mm
+dam break).
+"""
+import json
+
+import numpy as np
+
+from pmps.io.hdf5 import read_frames
+
+from helpers import ROOT
+from test_cli_run import _pmps
+
+DAM = ROOT / "cases" / "dam_break.yaml"
+SHORT = ("--set", "output.interval=0.02", "--quiet")
+
+
+def _by_id(frame, key):
+    return frame[key][np.argsort(frame["id"])]
+
+
+def test_a_restarted_run_follows_the_run_that_never_stopped(tmp_path):
+    a, b = tmp_path / "stopped", tmp_path / "straight"
+    assert _pmps(DAM, "--out", a, "--set", "time.end=0.06", *SHORT).returncode == 0
+    r = _pmps(DAM, "--out", a, "--set", "time.end=0.1", "--restart", *SHORT)
+    assert r.returncode == 0, r.stderr
+    assert _pmps(DAM, "--out", b, "--set", "time.end=0.1", *SHORT).returncode == 0
+    fa, fb = read_frames(a / "state.h5"), read_frames(b / "state.h5")
+    assert [f["time"] for f in fa] == [f["time"] for f in fb] and len(fa) == 6
+    assert [f["step"] for f in fa] == [f["step"] for f in fb]
+    for x, y in zip(fa, fb):
+        assert np.array_equal(np.sort(x["id"]), np.sort(y["id"]))
+        assert np.abs(_by_id(x, "position") - _by_id(y, "position")).max() < 1e-7
+    sa, sb = (json.loads((d / "summary.json").read_text()) for d in (a, b))
+    assert sa["restarted_from"]["step"] == 60 and sb["restarted_from"] is None
+    assert sa["steps"] == sb["steps"] and sa["particles_initial"] == sb["particles_initial"]
+    pa, pb = (np.genfromtxt(d / "probes.csv", delimiter=",", names=True) for d in (a, b))
+    assert np.array_equal(pa["time"], pb["time"])          # no row lost, none twice
+    assert np.allclose(pa["front"], pb["front"], rtol=0, atol=1e-7)
+
+
+def test_a_run_that_blew_up_goes_on_from_its_last_frame(tmp_path):
+    """A run that stopped between frames (here a speed limit of 0.5 m/s, crossed at
+    t = 0.024 s, after the frame at 0.02 s): the probe rows it wrote after its last frame
+    go, the restarted run writes them again, once: its rows are those of the run that
+    never stopped."""
+    a, b = tmp_path / "crashed", tmp_path / "straight"
+    r = _pmps(DAM, "--out", a, "--set", "time.end=0.05", "--set", "time.max_speed=0.5", *SHORT)
+    assert r.returncode == 1 and "max_speed" in r.stderr
+    last = read_frames(a / "state.h5")[-1]["time"]
+    assert last > 0.0
+    rows = np.genfromtxt(a / "probes.csv", delimiter=",", names=True)["time"]
+    assert rows[-1] > last + 1e-6                  # rows after the last frame
+    r = _pmps(DAM, "--out", a, "--set", "time.end=0.05", "--restart", *SHORT)
+    assert r.returncode == 0, r.stderr
+    assert _pmps(DAM, "--out", b, "--set", "time.end=0.05", *SHORT).returncode == 0
+    ta, tb = (np.genfromtxt(d / "probes.csv", delimiter=",", names=True)["time"] for d in (a, b))
+    assert np.array_equal(ta, tb)
+    assert json.loads((a / "summary.json").read_text())["status"] == "finished"
+    # a finished run (its final state is a frame): nothing to do, nothing touched
+    before = (a / "summary.json").read_text()
+    r = _pmps(DAM, "--out", a, "--set", "time.end=0.05", "--restart", *SHORT)
+    assert r.returncode == 0 and "nothing to do" in r.stdout
+    assert (a / "summary.json").read_text() == before
+
+
+def test_restart_refuses_a_directory_it_cannot_go_on_from(tmp_path):
+    r = _pmps(DAM, "--out", tmp_path / "empty", "--restart", *SHORT)
+    assert r.returncode == 2 and "cannot restart" in r.stderr and "state.h5" in r.stderr
+    a = tmp_path / "run"
+    assert _pmps(DAM, "--out", a, "--set", "time.end=0.02", *SHORT).returncode == 0
+    r = _pmps(DAM, "--out", a, "--restart", "--set", "particles.l0=0.01", *SHORT)
+    assert r.returncode == 2 and "particles.l0" in r.stderr
+    r = _pmps(DAM, "--out", a, "--restart", "--set", "probes=[]", *SHORT)
+    assert r.returncode == 2 and "probes.csv has the columns" in r.stderr
+    # nothing was touched: the run still goes on
+    assert _pmps(DAM, "--out", a, "--restart", "--set", "time.end=0.03", *SHORT).returncode == 0
