@@ -68,6 +68,25 @@ def test_a_run_that_blew_up_goes_on_from_its_last_frame(tmp_path):
     assert (a / "summary.json").read_text() == before
 
 
+def test_a_frame_cut_short_is_skipped_and_replaced(tmp_path):
+    """A run killed while writing a frame leaves a group without its time and step (they
+    are written last): the restart goes on from the frame before and overwrites it."""
+    import h5py
+    a = tmp_path / "run"
+    assert _pmps(DAM, "--out", a, "--set", "time.end=0.04", *SHORT).returncode == 0
+    with h5py.File(a / "state.h5", "r+") as f:
+        names = sorted(f["frames"])
+        assert len(names) == 3
+        g = f["frames"][names[-1]]
+        del g.attrs["time"], g.attrs["step"]                  # frame at 0.04 cut short
+    assert [f["time"] for f in read_frames(a / "state.h5")][-1] < 0.03
+    r = _pmps(DAM, "--out", a, "--set", "time.end=0.06", "--restart", *SHORT)
+    assert r.returncode == 0, r.stderr
+    frames = read_frames(a / "state.h5")
+    assert [f["step"] for f in frames] == [0, 20, 40, 60]
+    assert json.loads((a / "summary.json").read_text())["restarted_from"]["step"] == 20
+
+
 def test_restart_refuses_a_directory_it_cannot_go_on_from(tmp_path):
     r = _pmps(DAM, "--out", tmp_path / "empty", "--restart", *SHORT)
     assert r.returncode == 2 and "cannot restart" in r.stderr and "state.h5" in r.stderr

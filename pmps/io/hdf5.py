@@ -43,27 +43,28 @@ class StateFile:
         self.f.attrs["l0"] = l0
         self.f.attrs["ranks"] = dist.size
         self.frames = []   # (name, time, step, N) of the frames written
+        self._next = 0     # number of the next frame's group
         if resume_at is None:
             self.f.create_group("frames")
             return
         frames = self.f["frames"]
         for name in sorted(frames):     # the same metadata operations on every rank
             g = frames[name]
-            if float(g.attrs["time"]) > resume_at:
+            if not _complete(g) or float(g.attrs["time"]) > resume_at:
                 del frames[name]
             else:
                 self.frames.append((name, float(g.attrs["time"]), int(g.attrs["step"]),
                                     int(g["id"].shape[0])))
+                self._next = int(name) + 1
         self.f.flush()
 
     def write(self, t, step, parts):
         n = parts.n
         offset = self.dist.exscan(n)
         total = self.dist.sum(n)
-        name = f"{len(self.frames):06d}"
+        name = f"{self._next:06d}"
+        self._next += 1
         g = self.f["frames"].create_group(name)
-        g.attrs["time"] = t
-        g.attrs["step"] = step
         data = {"position": parts.x, "velocity": parts.u, "pressure": parts.p,
                 "kind": parts.kind.astype(np.int8), "id": parts.gid.astype(np.int64),
                 "surface": parts.surface.astype(np.uint8)}
@@ -75,6 +76,9 @@ class StateFile:
                     ds[offset:offset + n] = a
             else:
                 ds[...] = a
+        # time and step last: a frame without them was cut short (read_last_frame skips it)
+        g.attrs["time"] = t
+        g.attrs["step"] = step
         self.f.flush()
         self.frames.append((name, float(t), int(step), int(total)))
 
@@ -92,22 +96,33 @@ def read_last_frame(path):
     except OSError:
         raise ValueError(f"no readable {path}") from None
     with f:
-        names = sorted(f["frames"]) if "frames" in f else []
-        if not names:
-            raise ValueError(f"{path} holds no frame")
-        g = f["frames"][names[-1]]
+        groups = [f["frames"][n] for n in sorted(f["frames"])] if "frames" in f else []
+        done = [g for g in groups if _complete(g)]   # a run killed mid-frame leaves a torso
+        if not done:
+            raise ValueError(f"{path} holds no complete frame")
+        g = done[-1]
         d = {k: g[k][...] for k in FIELDS}
         d["time"] = float(g.attrs["time"])
         d["step"] = int(g.attrs["step"])
     return d
 
 
+def _complete(g):
+    """A frame group with its attributes and every field, all of one length."""
+    if "time" not in g.attrs or "step" not in g.attrs or any(k not in g for k in FIELDS):
+        return False
+    return len({g[k].shape[0] for k in FIELDS}) == 1
+
+
 def read_frames(path):
-    """Serial reader for tests and plots: list of dicts (time, step, and the FIELDS)."""
+    """Serial reader for tests and plots: list of dicts (time, step, and the FIELDS) of
+    the complete frames."""
     out = []
     with h5py.File(path, "r") as f:
         for name in sorted(f["frames"]):
             g = f["frames"][name]
+            if not _complete(g):
+                continue
             d = {k: g[k][...] for k in FIELDS}
             d["time"] = float(g.attrs["time"])
             d["step"] = int(g.attrs["step"])
