@@ -62,7 +62,7 @@ HYDRO_DEPTH = 0.3
 SETTINGS = {
     "quick": dict(
         sections=("headline", "hydro", "dam", "variants", "solver", "scaling"),
-        headline_end=0.38,
+        headline_end=0.38, headline_repeats=3,
         hydro_l0=(0.02, 0.01, 0.005), hydro_end=0.8, hydro_window=(0.4, 0.8),
         dam_l0=(0.016, 0.008, 0.004), dam_end=0.38,
         variants_end=0.4,
@@ -71,7 +71,7 @@ SETTINGS = {
         timeout=1800),
     "full": dict(
         sections=("headline", "hydro", "dam", "variants", "solver", "scaling"),
-        headline_end=0.38,
+        headline_end=0.38, headline_repeats=3,
         hydro_l0=(0.02, 0.01, 0.005, 0.0025), hydro_end=2.0, hydro_window=(0.5, 2.0),
         dam_l0=(0.016, 0.008, 0.004, 0.002), dam_end=1.0,
         variants_end=0.4,
@@ -659,6 +659,41 @@ DISTURBED_NOTE = ("† other processes (not started by this runner) competed for
                   "from /proc/stat minus this runner's children): its time is inflated.\n")
 
 
+def _headline_repeats(b, runs):
+    """The headline runs again (headline_repeats in all, the presets alternating), for the
+    spread of the wall time on this noisy machine; a markdown paragraph.  The table above
+    holds the first runs; each preset's median is kept as metrics['wall_median']."""
+    k = b.S.get("headline_repeats", 1)
+    if k < 2 or not all(r.ok for r in runs.values()):
+        return ""
+    walls = {p: [r.wall] for p, r in runs.items()}
+    same = {p: True for p in runs}
+    for rep in range(1, k):
+        for p in PRESETS:
+            r = b.run(f"headline_{p}_rep{rep}", DAM_FINE,
+                      [f"time.end={b.S['headline_end']:g}", f"scheme.preset={p}"], ranks=2)
+            if not r.ok:
+                return f"A repeat of the headline run failed: {r.status_line()}.\n"
+            dam_metrics(r)
+            walls[p].append(r.wall)
+            fa, fb = r.metrics.get("front"), runs[p].metrics.get("front")
+            same[p] &= (r.steps == runs[p].steps and fa is not None and fb is not None
+                        and abs(fa - fb) < 1e-9)
+    parts = []
+    for p in PRESETS:
+        w = sorted(walls[p])
+        runs[p].metrics["wall_median"] = float(np.median(w))
+        parts.append(f"{p} {float(np.median(w)):.2f} s (" + " / ".join(f"{v:.2f}" for v in walls[p])
+                     + ")")
+    ratio = [o / i for i, o in zip(walls["improved"], walls["original"])]
+    return (f"Each headline run was made {k} times, the two presets alternating: median loop "
+            f"time " + ", ".join(parts) + "; original / improved time in each pair "
+            + " / ".join(f"{v:.2f}" for v in ratio) + ". Steps and front error "
+            + ("were the same in every repeat" if all(same.values()) else
+               "differed between repeats (" + ", ".join(p for p, v in same.items() if not v)
+               + ")") + ".\n")
+
+
 def sec_headline(b):
     S = b.S
     rows, runs = [], {}
@@ -679,6 +714,7 @@ def sec_headline(b):
                      f(m.get("front_rms_shift"), ".3f"),
                      f((r.summary.get("ppe_iterations") or {}).get("mean"), ".1f")])
         r.metrics["psps"] = psps
+    repeats = _headline_repeats(b, runs)
     T = S["headline_end"] * math.sqrt(2 * G / A_DAM)
     txt = [
         "## Headline: Koshizuka & Oka dam break, l0 = 4 mm, 2 ranks\n",
@@ -694,6 +730,7 @@ def sec_headline(b):
                "particle-steps/s/core",
                "fluid particle-steps/s/core", "front RMS (unshifted)", "best shift ΔT",
                "RMS at best shift", "mean PPE its"], rows),
+        repeats,
         "For comparison: codes in use today take 12–17 s for this run on two cores of this "
         "kind (figure quoted from the issue, not measured here).\n",
     ]
@@ -1244,8 +1281,11 @@ def sec_summary(b, elapsed):
         for p, r in h.items():
             if r.ok:
                 m = r.metrics
+                med = m.get("wall_median")
                 lines.append(f"- Headline ({p}, 4 mm dam break to {b.S['headline_end']:g} s, "
-                             f"2 ranks): {r.wall:.1f} s loop wall time{' †' if r.disturbed else ''}, "
+                             f"2 ranks): {r.wall:.1f} s loop wall time{' †' if r.disturbed else ''}"
+                             + (f" (median of {b.S['headline_repeats']}: {med:.1f} s)"
+                                if med else "") + ", "
                              f"{r.steps} steps, {f(m.get('psps'), ',.0f')} particle-steps/s/core, "
                              f"front RMS {f(m.get('front'), '.3f')} (unshifted; "
                              f"{f(m.get('front_rms_shift'), '.3f')} at best shift "
