@@ -98,7 +98,10 @@ class Run:
             self._check_probe_columns()
         self.restarted_from = None if frame is None else {"time": frame["time"],
                                                            "step": frame["step"]}
-        parts = initial_particles(case, self.dist, frame)
+        try:
+            parts = initial_particles(case, self.dist, frame)
+        except RestartError as e:
+            raise RestartError(f"cannot restart from {out_dir}: {e}") from None
         self.solver = PressureSolver(self.dist.comm_for_petsc(), case.solver.prefix,
                                      case.solver.options, case.solver.reuse_preconditioner)
         # scheme.gradient = balanced: its correction's graph Laplacian has a solver of its

@@ -93,7 +93,7 @@ def test_restart_refuses_a_directory_it_cannot_go_on_from(tmp_path):
     a = tmp_path / "run"
     assert _pmps(DAM, "--out", a, "--set", "time.end=0.02", *SHORT).returncode == 0
     r = _pmps(DAM, "--out", a, "--restart", "--set", "particles.l0=0.01", *SHORT)
-    assert r.returncode == 2 and "particles.l0" in r.stderr
+    assert r.returncode == 2 and "cannot restart" in r.stderr and "particles.l0" in r.stderr
     r = _pmps(DAM, "--out", a, "--restart", "--set", "probes=[]", *SHORT)
     assert r.returncode == 2 and "probes.csv has the columns" in r.stderr
     # nothing was touched: the run still goes on
