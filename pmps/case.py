@@ -514,8 +514,23 @@ class Case:
     source_file: str | None = None
 
     def to_dict(self) -> dict:
-        """Plain-data form (for summary.json and the HDF5 header)."""
-        return dataclasses.asdict(self)
+        """The case as a case file, every key given (defaults and preset values filled
+        in): what a run writes to case.yaml and the HDF5 header; ``from_dict`` of it is
+        this case again, so a run directory's case.yaml runs as it is."""
+        d = dataclasses.asdict(self)
+        out = {"name": d["name"], "domain": d["domain"],
+               "particles": {"l0": d["l0"], "jitter": d["jitter"], "seed": d["seed"]}}
+        out.update((k, d[k]) for k in SCHEMA if k not in out)
+        return _plain(out)
+
+
+def _plain(obj):
+    """Tuples to lists, recursively (YAML/JSON friendly, and what a case file holds)."""
+    if isinstance(obj, dict):
+        return {k: _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    return obj
 
 
 # ---------------------------------------------------------------------------

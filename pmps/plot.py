@@ -39,7 +39,8 @@ def _save(fig, out, name):
 
 def run_label(run_dir):
     c = load_case(run_dir)
-    return f"{os.path.basename(os.path.normpath(run_dir))} ({c['scheme']['preset']}, l0 = {c['l0'] * 1000:g} mm)"
+    l0 = c["particles"]["l0"] if "particles" in c else c["l0"]   # older runs: flat form
+    return f"{os.path.basename(os.path.normpath(run_dir))} ({c['scheme']['preset']}, l0 = {l0 * 1000:g} mm)"
 
 
 def load_case(run_dir):

@@ -172,10 +172,10 @@ class Run:
         if root:
             os.makedirs(self.out_dir, exist_ok=True)
             with open(os.path.join(self.out_dir, "case.yaml"), "w") as f:
-                yaml.safe_dump(_plain(case.to_dict()), f, sort_keys=False)
+                yaml.safe_dump(case.to_dict(), f, sort_keys=False)
         dist.barrier()
         t0 = self.restarted_from["time"] if self.restarted_from else None
-        h5 = StateFile(os.path.join(self.out_dir, "state.h5"), dist, _plain(case.to_dict()),
+        h5 = StateFile(os.path.join(self.out_dir, "state.h5"), dist, case.to_dict(),
                        case.dim, case.l0, resume_at=t0)
         columns = self._columns()
         probes = ProbeTable(os.path.join(self.out_dir, "probes.csv"), columns, active=root,
@@ -310,12 +310,3 @@ class Run:
         if self.dist.rank == 0:
             with open(os.path.join(self.out_dir, "summary.json"), "w") as f:
                 json.dump(s, f, indent=1)
-
-
-def _plain(obj):
-    """Tuples to lists, recursively (YAML/JSON friendly)."""
-    if isinstance(obj, dict):
-        return {k: _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_plain(v) for v in obj]
-    return obj

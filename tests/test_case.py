@@ -288,6 +288,19 @@ def test_defaults_are_filled():
     assert case.output.probe_interval == 0.0
 
 
+@pytest.mark.parametrize("path", sorted((ROOT / "cases").glob("*.yaml")), ids=lambda p: p.name)
+@pytest.mark.parametrize("preset", ["improved", "original"])
+def test_to_dict_is_a_case_file_of_the_same_case(path, preset):
+    """What a run writes to case.yaml (Case.to_dict, through YAML) validates and gives the
+    same case back: a run directory's case.yaml runs as it is.  Before, it held the
+    internal form (top-level l0, dim, ...), which the loader rejects."""
+    case = load(path, [f"scheme.preset={preset}"])
+    text = yaml.safe_dump(case.to_dict(), sort_keys=False)
+    again = from_dict(yaml.safe_load(text))
+    assert again.to_dict() == case.to_dict()
+    assert list(case.to_dict()) == list(C.SCHEMA)
+
+
 def test_schema_reference_lists_every_key():
     text = C.reference()
     for name, spec in C.SCHEMA.items():

@@ -25,6 +25,8 @@ def test_run_then_plot(tmp_path):
         assert (out / f).is_file(), f
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "finished" and s["steps"] > 0
+    r = _pmps("check", out / "case.yaml")          # the case as run is a case file
+    assert r.returncode == 0 and "is valid" in r.stdout, r.stderr
     header = (out / "probes.csv").read_text().splitlines()[0].split(",")
     assert header == ["time", "B", "C", "front", "height", "density"]
     front = np.genfromtxt(out / "probes.csv", delimiter=",", names=True)["front"]
