@@ -664,9 +664,12 @@ def _headline_repeats(b, runs):
     spread of the wall time on this noisy machine; a markdown paragraph.  The table above
     holds the first runs; each preset's median is kept as metrics['wall_median']."""
     k = b.S.get("headline_repeats", 1)
-    if k < 2 or not all(r.ok for r in runs.values()):
+    if not all(r.ok for r in runs.values()):
         return ""
     walls = {p: [r.wall] for p, r in runs.items()}
+    if k < 2:
+        runs["improved"].metrics["walls"] = walls
+        return ""
     same = {p: True for p in runs}
     for rep in range(1, k):
         for p in PRESETS:
@@ -685,6 +688,8 @@ def _headline_repeats(b, runs):
         runs[p].metrics["wall_median"] = float(np.median(w))
         parts.append(f"{p} {float(np.median(w)):.2f} s (" + " / ".join(f"{v:.2f}" for v in walls[p])
                      + ")")
+    for p in PRESETS:
+        runs[p].metrics["walls"] = walls[p]
     ratio = [o / i for i, o in zip(walls["improved"], walls["original"])]
     return (f"Each headline run was made {k} times, the two presets alternating: median loop "
             f"time " + ", ".join(parts) + "; original / improved time in each pair "
@@ -737,8 +742,40 @@ def sec_headline(b):
     txt.append(footnotes([r for r in runs.values()]))
     txt.append(plot_fronts(b, [(f"{p}, 4 mm", runs[p]) for p in PRESETS], "headline_front.png",
                            "Headline: surge front against Martin & Moyce"))
+    txt.append(plot_headline_cost(b, runs))
     b.headline = runs
     return "\n".join(txt)
+
+
+# The codes in use today on this run, as the issues quote them (not measured here): 12-17 s
+# on two cores (issue 4), fronts 0.22-0.31 a ahead of Martin & Moyce (issue 3)
+PEERS = {"wall": (12.0, 17.0), "front": (0.22, 0.31)}
+
+
+def plot_headline_cost(b, runs):
+    """Front error against loop time of every headline run, beside the quoted range of the
+    codes in use (a labelled box: quoted, not measured)."""
+    plt = _plt()
+    from matplotlib.patches import Rectangle
+    fig, ax = plt.subplots(figsize=(6, 4))
+    (w0, w1), (e0, e1) = PEERS["wall"], PEERS["front"]
+    ax.add_patch(Rectangle((w0, e0), w1 - w0, e1 - e0, color="grey", alpha=0.25,
+                           label="codes in use (quoted in the issues, not measured)"))
+    for i, p in enumerate(PRESETS):
+        r = runs[p]
+        walls = r.metrics.get("walls") or ([r.wall] if r.ok else [])
+        if walls and r.metrics.get("front") is not None:
+            ax.plot(walls, [r.metrics["front"]] * len(walls), "o^"[i % 2], color=f"C{i}",
+                    label=f"pmps {p} ({len(walls)} run{'s' if len(walls) > 1 else ''})")
+    ax.set_xlim(0, 1.1 * w1)
+    ax.set_ylim(0, 1.2 * e1)
+    ax.set_xlabel("loop wall time, 2 ranks [s]")
+    ax.set_ylabel("front RMS error, unshifted [a]")
+    ax.set_title("Headline: error against run time")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    return b.fig(fig, "headline_cost.png", "Headline: front error against run time")
 
 
 def plot_fronts(b, labelled, name, title):
