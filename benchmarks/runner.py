@@ -662,14 +662,14 @@ DISTURBED_NOTE = ("† other processes (not started by this runner) competed for
 def _headline_repeats(b, runs):
     """The headline runs again (headline_repeats in all, the presets alternating), for the
     spread of the wall time on this noisy machine; a markdown paragraph.  The table above
-    holds the first runs; each preset's median is kept as metrics['wall_median']."""
+    holds the first runs; each preset's times go to metrics['walls'] and their median to
+    metrics['wall_median']."""
     k = b.S.get("headline_repeats", 1)
     if not all(r.ok for r in runs.values()):
         return ""
-    walls = {p: [r.wall] for p, r in runs.items()}
-    if k < 2:
-        runs["improved"].metrics["walls"] = walls
-        return ""
+    walls = {p: [r.wall_cell()] for p, r in runs.items()}    # texts, † where disturbed
+    for p, r in runs.items():
+        r.metrics["walls"] = [r.wall]
     same = {p: True for p in runs}
     for rep in range(1, k):
         for p in PRESETS:
@@ -678,19 +678,19 @@ def _headline_repeats(b, runs):
             if not r.ok:
                 return f"A repeat of the headline run failed: {r.status_line()}.\n"
             dam_metrics(r)
-            walls[p].append(r.wall)
+            walls[p].append(r.wall_cell())
+            runs[p].metrics["walls"].append(r.wall)
             fa, fb = r.metrics.get("front"), runs[p].metrics.get("front")
             same[p] &= (r.steps == runs[p].steps and fa is not None and fb is not None
                         and abs(fa - fb) < 1e-9)
-    parts = []
+    if k < 2:
+        return ""
     for p in PRESETS:
-        w = sorted(walls[p])
-        runs[p].metrics["wall_median"] = float(np.median(w))
-        parts.append(f"{p} {float(np.median(w)):.2f} s (" + " / ".join(f"{v:.2f}" for v in walls[p])
-                     + ")")
-    for p in PRESETS:
-        runs[p].metrics["walls"] = walls[p]
-    ratio = [o / i for i, o in zip(walls["improved"], walls["original"])]
+        runs[p].metrics["wall_median"] = float(np.median(runs[p].metrics["walls"]))
+    parts = [f"{p} {runs[p].metrics['wall_median']:.2f} s (" + " / ".join(walls[p]) + ")"
+             for p in PRESETS]
+    ratio = [o / i for i, o in zip(runs["improved"].metrics["walls"],
+                                   runs["original"].metrics["walls"])]
     return (f"Each headline run was made {k} times, the two presets alternating: median loop "
             f"time " + ", ".join(parts) + "; original / improved time in each pair "
             + " / ".join(f"{v:.2f}" for v in ratio) + ". Steps and front error "
@@ -763,7 +763,7 @@ def plot_headline_cost(b, runs):
                            label="codes in use (quoted in the issues, not measured)"))
     for i, p in enumerate(PRESETS):
         r = runs[p]
-        walls = r.metrics.get("walls") or ([r.wall] if r.ok else [])
+        walls = r.metrics.get("walls", [])
         if walls and r.metrics.get("front") is not None:
             ax.plot(walls, [r.metrics["front"]] * len(walls), "o^"[i % 2], color=f"C{i}",
                     label=f"pmps {p} ({len(walls)} run{'s' if len(walls) > 1 else ''})")
