@@ -23,3 +23,13 @@ def small_tank(l0=0.01, width=0.2, depth=0.1, end=0.1, preset="original", **sche
 from pathlib import Path  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def pmps_cli(*args):
+    """``python -m pmps ARGS`` in a subprocess (the venv's python), from the repository."""
+    import os
+    import subprocess
+    from conftest import venv_python
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    return subprocess.run([venv_python(), "-m", "pmps", *map(str, args)], capture_output=True,
+                          text=True, cwd=ROOT, env=env, timeout=300)

@@ -1,19 +1,10 @@
 """The command line end to end: a short run writes every file, `plot` turns it into PNGs,
 and a run that blows up stops with status 1, one line, and its files kept."""
 import json
-import os
-import subprocess
 
 import numpy as np
 
-from conftest import venv_python
-from helpers import ROOT
-
-
-def _pmps(*args):
-    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
-    return subprocess.run([venv_python(), "-m", "pmps", *map(str, args)], capture_output=True,
-                          text=True, cwd=ROOT, env=env, timeout=300)
+from helpers import ROOT, pmps_cli as _pmps
 
 
 def test_run_then_plot(tmp_path):

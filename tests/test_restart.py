@@ -12,8 +12,7 @@ import numpy as np
 
 from pmps.io.hdf5 import read_frames
 
-from helpers import ROOT
-from test_cli_run import _pmps
+from helpers import ROOT, pmps_cli as _pmps
 
 DAM = ROOT / "cases" / "dam_break.yaml"
 SHORT = ("--set", "output.interval=0.02", "--quiet")
