@@ -62,7 +62,7 @@ HYDRO_DEPTH = 0.3
 SETTINGS = {
     "quick": dict(
         sections=("headline", "hydro", "dam", "variants", "solver", "scaling"),
-        headline_end=0.38, headline_repeats=3,
+        headline_end=0.38, headline_repeats=3, headline_seeds=(0, 1, 2),
         hydro_l0=(0.02, 0.01, 0.005), hydro_end=0.8, hydro_window=(0.4, 0.8),
         dam_l0=(0.016, 0.008, 0.004), dam_end=0.38,
         variants_end=0.4,
@@ -71,7 +71,7 @@ SETTINGS = {
         timeout=1800),
     "full": dict(
         sections=("headline", "hydro", "dam", "variants", "solver", "scaling"),
-        headline_end=0.38, headline_repeats=3,
+        headline_end=0.38, headline_repeats=3, headline_seeds=(0, 1, 2),
         hydro_l0=(0.02, 0.01, 0.005, 0.0025), hydro_end=2.0, hydro_window=(0.5, 2.0),
         dam_l0=(0.016, 0.008, 0.004, 0.002), dam_end=1.0,
         variants_end=0.4,
@@ -699,6 +699,30 @@ def _headline_repeats(b, runs):
                + ")") + ".\n")
 
 
+def _headline_perturbed(b, runs):
+    """The improved headline run on lattices jittered by 1e-6 l0 (round-off level, one seed
+    each): how much of its front error is the lattice's exact symmetry; a paragraph."""
+    seeds = b.S.get("headline_seeds", ())
+    base = runs.get("improved")
+    if not seeds or base is None or not base.ok:
+        return ""
+    got = []
+    for seed in seeds:
+        r = b.run(f"headline_improved_jitter_seed{seed}", DAM_FINE,
+                  [f"time.end={b.S['headline_end']:g}", "scheme.preset=improved",
+                   "particles.jitter=1e-6", f"particles.seed={seed}"], ranks=2, timed=False)
+        dam_metrics(r)
+        got.append((seed, r))
+    cells = [f"seed {seed}: " + (f"{f(r.metrics.get('front'), '.4f')} a, probe B "
+                                 f"{f(r.metrics.get('noise_B'), '.4f')}, {r.steps} steps"
+                                 if r.ok else f"FAILED ({r.status_line()})")
+             for seed, r in got]
+    return (f"The improved run on lattices jittered by 1e-6 l0 (`particles.jitter=1e-6`, "
+            f"one run per seed; round-off-level perturbations, which violent flow amplifies): "
+            + "; ".join(cells) + f" (unjittered: {f(base.metrics.get('front'), '.4f')} a, "
+            f"probe B {f(base.metrics.get('noise_B'), '.4f')}, {base.steps} steps).\n")
+
+
 def sec_headline(b):
     S = b.S
     rows, runs = [], {}
@@ -719,7 +743,7 @@ def sec_headline(b):
                      f(m.get("front_rms_shift"), ".3f"),
                      f((r.summary.get("ppe_iterations") or {}).get("mean"), ".1f")])
         r.metrics["psps"] = psps
-    repeats = _headline_repeats(b, runs)
+    repeats = _headline_repeats(b, runs) + _headline_perturbed(b, runs)
     T = S["headline_end"] * math.sqrt(2 * G / A_DAM)
     txt = [
         "## Headline: Koshizuka & Oka dam break, l0 = 4 mm, 2 ranks\n",
