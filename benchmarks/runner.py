@@ -1135,16 +1135,21 @@ def sec_scaling(b):
     for n, r in runs.items():
         sp = base / r.wall if base and r.ok and r.wall else None
         ld = r.summary.get("load") or {}
+        psps = r.particles() * r.steps / r.wall / n if r.ok and r.wall else None
+        r.metrics["psps"] = psps
         rows.append([n, r.status_cell(), f(r.particles(), "d"), f(r.steps if r.ok else None, "d"),
-                     r.wall_cell(), f(sp, ".2f"), f(sp / n * 100 if sp else None, ".0f"),
+                     r.wall_cell(), f(psps, ",.0f"), f(sp, ".2f"),
+                     f(sp / n * 100 if sp else None, ".0f"),
                      ld.get("owned", "—"), ld.get("ghosts", "—"), f(ld.get("imbalance"), ".3f"),
                      f(ld.get("work_imbalance"), ".3f")])
     txt = [
         "## Scaling\n",
         f"### Strong scaling: still tank at l0 = {mm(S['scaling_l0'])} mm, "
         f"{S['scaling_end']:g} s\n",
-        table(["ranks", "status", "particles", "steps", "wall [s]", "speed-up",
-               "efficiency [%]", "owned per rank", "ghosts per rank", "imbalance",
+        "Throughput = particles × steps / loop wall time / ranks (one core per rank; the "
+        "first steps' preconditioner set-up included).\n",
+        table(["ranks", "status", "particles", "steps", "wall [s]", "particle-steps/s/core",
+               "speed-up", "efficiency [%]", "owned per rank", "ghosts per rank", "imbalance",
                "work imbalance"], rows),
     ]
     # uneven splits: 1-4 ranks on the 10 mm tank
@@ -1381,6 +1386,9 @@ def sec_summary(b, elapsed):
     sc = getattr(b, "scaling", None)
     if sc and sc[1].ok and sc[2].ok:
         sp = sc[1].wall / sc[2].wall
+        lines.append(f"- Large still tank ({sc[1].particles()} particles): "
+                     f"{f(sc[1].metrics.get('psps'), ',.0f')} particle-steps/s/core on 1 rank, "
+                     f"{f(sc[2].metrics.get('psps'), ',.0f')} on 2")
         lines.append(f"- Strong scaling at {sc[1].particles()} particles: speed-up {sp:.2f} on "
                      f"2 ranks (efficiency {sp / 2 * 100:.0f}%)")
     sp = getattr(b, "split", None)
