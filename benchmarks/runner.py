@@ -659,6 +659,12 @@ DISTURBED_NOTE = ("† other processes (not started by this runner) competed for
                   "from /proc/stat minus this runner's children): its time is inflated.\n")
 
 
+def headline_run(b, name, preset, extra=(), timed=True):
+    """The headline dam break (4 mm, to headline_end, 2 ranks) with one preset."""
+    return b.run(name, DAM_FINE, [f"time.end={b.S['headline_end']:g}",
+                                  f"scheme.preset={preset}", *extra], ranks=2, timed=timed)
+
+
 def _headline_repeats(b, runs):
     """The headline runs again (headline_repeats in all, the presets alternating), for the
     spread of the wall time on this noisy machine; a markdown paragraph.  The table above
@@ -673,8 +679,7 @@ def _headline_repeats(b, runs):
     same = {p: True for p in runs}
     for rep in range(1, k):
         for p in PRESETS:
-            r = b.run(f"headline_{p}_rep{rep}", DAM_FINE,
-                      [f"time.end={b.S['headline_end']:g}", f"scheme.preset={p}"], ranks=2)
+            r = headline_run(b, f"headline_{p}_rep{rep}", p)
             if not r.ok:
                 return f"A repeat of the headline run failed: {r.status_line()}.\n"
             dam_metrics(r)
@@ -708,9 +713,8 @@ def _headline_perturbed(b, runs):
         return ""
     got = []
     for seed in seeds:
-        r = b.run(f"headline_improved_jitter_seed{seed}", DAM_FINE,
-                  [f"time.end={b.S['headline_end']:g}", "scheme.preset=improved",
-                   "particles.jitter=1e-6", f"particles.seed={seed}"], ranks=2, timed=False)
+        r = headline_run(b, f"headline_improved_jitter_seed{seed}", "improved",
+                         ["particles.jitter=1e-6", f"particles.seed={seed}"], timed=False)
         dam_metrics(r)
         got.append((seed, r))
     cells = [f"seed {seed}: " + (f"{f(r.metrics.get('front'), '.4f')} a, probe B "
@@ -727,8 +731,7 @@ def sec_headline(b):
     S = b.S
     rows, runs = [], {}
     for preset in PRESETS:
-        r = b.run(f"headline_{preset}", DAM_FINE,
-                  [f"time.end={S['headline_end']:g}", f"scheme.preset={preset}"], ranks=2)
+        r = headline_run(b, f"headline_{preset}", preset)
         dam_metrics(r)
         runs[preset] = r
         m = r.metrics

@@ -34,11 +34,12 @@ class RestartError(ValueError):
     """The run directory holds no state this case can go on from."""
 
 
-def initial_particles(case: Case, dist: Distributor, frame=None) -> Particles:
+def initial_particles(case: Case, dist: Distributor, frame=None, generated=None) -> Particles:
     """Generate the case's particles (identically on every rank) and keep this rank's slab;
     with ``frame`` (a state.h5 frame, pmps.io.hdf5.read_last_frame) the particles of that
-    frame, in the state it holds."""
-    x, kind, wall = geometry.generate(case)
+    frame, in the state it holds.  ``generated``: geometry.generate(case), if the caller
+    has it already."""
+    x, kind, wall = generated if generated is not None else geometry.generate(case)
     gid = np.arange(len(x), dtype=np.int64)
     u, p, surface = np.zeros_like(x), np.zeros(len(x)), np.zeros(len(x), bool)
     if frame is not None:
@@ -89,19 +90,19 @@ class Run:
         self.out_dir = out_dir
         self.dist = dist or Distributor(axis=case.parallel.axis)
         self.quiet = quiet or self.dist.rank != 0
+        generated = geometry.generate(case)
         frame = None
         if restart:
-            try:
+            try:   # ValueError: no file or no complete frame; RestartError: not this case's
                 frame = read_last_frame(os.path.join(out_dir, "state.h5"))
+                self._check_probe_columns()
+                parts = initial_particles(case, self.dist, frame, generated)
             except ValueError as e:
                 raise RestartError(f"cannot restart from {out_dir}: {e}") from None
-            self._check_probe_columns()
+        else:
+            parts = initial_particles(case, self.dist, generated=generated)
         self.restarted_from = None if frame is None else {"time": frame["time"],
                                                            "step": frame["step"]}
-        try:
-            parts = initial_particles(case, self.dist, frame)
-        except RestartError as e:
-            raise RestartError(f"cannot restart from {out_dir}: {e}") from None
         self.solver = PressureSolver(self.dist.comm_for_petsc(), case.solver.prefix,
                                      case.solver.options, case.solver.reuse_preconditioner)
         # scheme.gradient = balanced: its correction's graph Laplacian has a solver of its
@@ -110,14 +111,12 @@ class Run:
                                               {"ksp_rtol": 1.0e-4}, what="balanced-gradient")
                                if case.scheme.gradient == "balanced" else None)
         self.stepper = Stepper(case, self.dist, self.solver, parts, self.balance_solver)
-        self.n_initial = {KIND_NAMES[k]: self.dist.sum(int((parts.kind == k).sum()))
-                          for k in KIND_NAMES}
+        # the counts at t = 0 (generated identically on every rank)
+        kind0 = generated[1]
+        self.n_initial = {KIND_NAMES[k]: int((kind0 == k).sum()) for k in KIND_NAMES}
         if frame is not None:
-            # the counts at t = 0, and those that had left the domain before the frame
-            _, kind0, _ = geometry.generate(case)
-            n_now = sum(self.n_initial.values())
-            self.n_initial = {KIND_NAMES[k]: int((kind0 == k).sum()) for k in KIND_NAMES}
-            self.stepper.resume(frame["time"], frame["step"], len(kind0) - n_now)
+            # the ones missing from the frame had left the domain before it
+            self.stepper.resume(frame["time"], frame["step"], len(kind0) - len(frame["id"]))
         self.status = "not started"
         self.walls = WallLines(case) if case.dim == 2 else None
         self.penetration = {"max_count": 0, "steps_with_penetration": 0, "first_time": None}
@@ -136,9 +135,8 @@ class Run:
             return
         want = ",".join(["time"] + self._columns())
         if have != want:
-            raise RestartError(f"cannot restart from {self.out_dir}: its probes.csv has the "
-                               f"columns {have!r}, this case {want!r} (probes or monitors "
-                               f"changed?)")
+            raise RestartError(f"its probes.csv has the columns {have!r}, this case "
+                               f"{want!r} (probes or monitors changed?)")
 
     # -- observables ---------------------------------------------------------
     def probe_values(self):
@@ -181,15 +179,15 @@ class Run:
         probes = ProbeTable(os.path.join(self.out_dir, "probes.csv"), columns, active=root,
                             resume_at=t0)
         t_wall0 = time.perf_counter()
+        eps = 1e-12
         next_frame, next_probe = 0.0, 0.0
         if t0 is not None:
             # the frame and its probe row are on file: the next ones after it
             next_frame = t0 + case.output.interval
             pi = case.output.probe_interval
-            next_probe = (np.floor(t0 / pi + 1e-9) + 1.0) * pi if pi > 0 else t0 + 2e-12
+            next_probe = (np.floor(t0 / pi + 1e-9) + 1.0) * pi if pi > 0 else t0 + 2 * eps
         last_progress = t_wall0
         ref = None
-        eps = 1e-12
         self.status = "running"
 
         def write_frame():

@@ -7,8 +7,9 @@ from __future__ import annotations
 
 class ProbeTable:
     def __init__(self, path, names, active=True, resume_at=None):
-        """A new table, or with ``resume_at`` [s] the run's existing one with its rows
-        after that time dropped (it must have the same columns), new rows appended."""
+        """A new table, or with ``resume_at`` [s] the run's existing one (the caller has
+        checked that its columns are ``names``) with its rows after that time dropped, new
+        rows appended."""
         self.active = active
         self.f = None
         if not active:
@@ -18,14 +19,11 @@ class ProbeTable:
         if resume_at is not None:
             try:
                 with open(path) as f:
-                    lines = f.read().splitlines()
+                    rows = f.read().splitlines()[1:]
             except FileNotFoundError:
-                lines = [header]
-            if lines[:1] != [header]:
-                raise ValueError(f"{path} has the columns {lines[0] if lines else 'none'!r}, "
-                                 f"not this case's {header!r}")
+                rows = []
             last = float(f"{resume_at:.9g}")           # as the row at that time reads
-            keep = [ln for ln in lines[1:] if ln and float(ln.split(",", 1)[0]) <= last]
+            keep = [ln for ln in rows if ln and float(ln.split(",", 1)[0]) <= last]
         self.f = open(path, "w", buffering=1)
         self.f.write("\n".join([header] + keep) + "\n")
 
