@@ -513,6 +513,11 @@ class Case:
     parallel: Parallel
     source_file: str | None = None
 
+    @property
+    def particles(self):   # (interim: the case package nests these)
+        from types import SimpleNamespace
+        return SimpleNamespace(l0=self.l0, jitter=self.jitter, seed=self.seed)
+
     def to_dict(self) -> dict:
         """The case as a case file, every key given (defaults and preset values filled
         in): what a run writes to case.yaml and the HDF5 header; ``from_dict`` of it is

@@ -82,94 +82,6 @@ def laplacian_vector(x, f, indptr, indices, nrows, rows, re, kernel, coef):
 
 
 @numba.njit(cache=True, inline="always")
-def _sort_row(cols, vals, lo, hi):
-    """Insertion sort of cols[lo:hi] (vals alongside): linear when nearly sorted."""
-    for a in range(lo + 1, hi):
-        c = cols[a]
-        v = vals[a]
-        b = a - 1
-        while b >= lo and cols[b] > c:
-            cols[b + 1] = cols[b]
-            vals[b + 1] = vals[b]
-            b -= 1
-        cols[b + 1] = c
-        vals[b + 1] = v
-
-
-@numba.njit(cache=True)
-def ppe_rows(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, coef,
-             diag_extra, dirichlet_diag):
-    """Rows of A = -<lap> for the PPE unknowns among rows 0..nrows-1 (eq. 5).
-
-    ``w_pair[q]`` is the Laplacian's weight w(|r_ij|, re_lap) of the pair (i, indices[q])
-    (from :func:`densities`, which the surface rule needs first anyway).
-
-    ``unknown[j]`` is the global row number of local particle j, or -1 when it has no
-    row (its pressure is not solved for).  ``dirichlet[j]`` marks a row whose pressure
-    is fixed at P = 0 (surface): its row is ``dirichlet_diag`` on the diagonal alone,
-    so that the system keeps one row per particle while the flags change.
-    ``in_lap[j]`` says whether j takes part in the Laplacian at all (dummy particles do
-    not).  Row i: A_ii = coef sum_j w_ij + diag_extra[i],  A_ij = -coef w_ij for a free
-    unknown j; a neighbour at P = 0 (Dirichlet or without a row) only adds to the
-    diagonal.  Returns the CSR (indptr, global columns, values) of the rows in local
-    order and each row's sum of w_ij (0: an isolated row; 0 for Dirichlet rows).  A row's
-    columns ascend (PETSc's zero-copy sequential matrix needs them sorted; PETSc inserts
-    sorted rows without shifting): the diagonal, then the neighbours in list order (for
-    cell-ordered particles, :func:`pmps.neighbours.cell_order`, nearly sorted), put in
-    order by insertion.
-    """
-    nnz = 0
-    nrow_out = 0
-    for i in range(nrows):
-        if unknown[i] >= 0:
-            nrow_out += 1
-            nnz += 1
-            if dirichlet[i]:
-                continue
-            for q in range(indptr[i], indptr[i + 1]):
-                if unknown[indices[q]] >= 0:
-                    nnz += 1
-    ptr = np.zeros(nrow_out + 1, dtype=np.int32)
-    cols = np.empty(nnz, dtype=np.int32)
-    vals = np.empty(nnz)
-    diag_w = np.zeros(nrow_out)
-    k = 0
-    r = 0
-    for i in range(nrows):
-        if unknown[i] < 0:
-            continue
-        if dirichlet[i]:
-            cols[k] = unknown[i]
-            vals[k] = dirichlet_diag
-            k += 1
-            r += 1
-            ptr[r] = k
-            continue
-        d = k              # the diagonal first; the sort below puts it in its place
-        k += 1
-        diag = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            w = w_pair[q]
-            if w == 0.0 or not in_lap[j]:
-                continue
-            diag += w
-            if unknown[j] >= 0 and not dirichlet[j]:
-                cols[k] = unknown[j]
-                vals[k] = -coef * w
-                k += 1
-        cols[d] = unknown[i]
-        vals[d] = coef * diag + diag_extra[i]
-        _sort_row(cols, vals, ptr[r], k)
-        diag_w[r] = diag
-        r += 1
-        ptr[r] = k
-    # entries were counted for every neighbour with a row; those beyond re, at P = 0 or
-    # not in the Laplacian were skipped, so compact the arrays to what was written
-    return ptr, cols[:k].copy(), vals[:k].copy(), diag_w
-
-
-@numba.njit(cache=True, inline="always")
 def _row_minimum(x, p, indptr, indices, i, use, re):
     """P_hat_i: the minimum of P over i and its neighbours j (use[j]) within re."""
     m = p[i]
@@ -209,55 +121,6 @@ def gradient_original(x, p, indptr, indices, nrows, use, re, kernel, n0, rows):
         for a in range(dim):
             g[i, a] *= dim / n0
     return g
-
-
-@numba.njit(cache=True)
-def collision_impulse(x, u, movable, indptr, indices, nrows, dist, restitution, dt):
-    """Velocity change of the collision model (Koshizuka group's sample code), swept over
-    the step.
-
-    The particles move from x with the velocities u for dt [s]; each movable row i and
-    neighbour j that approach each other (closing speed v_n > 0 along r_ij at x) and come
-    closer than ``dist`` [m] at some moment of that motion collide: i loses
-    (1 + e) m_j/(m_i + m_j) v_n along the unit vector r_ij: equal masses for two fluid
-    particles, an immovable j (wall) counts as infinitely heavy.  dt = 0 is the pointwise
-    model (pairs closer than dist at x).  The sweep catches a pair that would pass
-    through each other within one step: two splash particles 0.67 l0 apart closing at
-    1.1 l0 a step (Courant 0.6) ended 0.07 l0 apart, and the PPE threw them apart at
-    47 m/s (2 mm dam break).  Computed from the velocities before any change (Jacobi
-    form).  Returns du (nrows, d).
-    """
-    dim = x.shape[1]
-    du = np.zeros((nrows, dim))
-    d2max = dist * dist
-    for i in range(nrows):
-        if not movable[i]:
-            continue
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            r2 = dist2(x, i, j)
-            if r2 == 0.0:
-                continue
-            # closing rate r.v with r = x_j - x_i, v = u_i - u_j, and |v|^2
-            rv = 0.0
-            vv = 0.0
-            for a in range(dim):
-                va = u[i, a] - u[j, a]
-                rv += (x[j, a] - x[i, a]) * va
-                vv += va * va
-            if rv <= 0.0:
-                continue
-            # closest distance while r(s) = r - s v, 0 <= s <= dt
-            s = min(dt, rv / vv)
-            if r2 - 2.0 * s * rv + s * s * vv >= d2max:
-                continue
-            r = np.sqrt(r2)
-            vn = rv / r
-            share = 0.5 if movable[j] else 1.0
-            c = (1.0 + restitution) * share * vn / r
-            for a in range(dim):
-                du[i, a] -= c * (x[j, a] - x[i, a])
-    return du
 
 
 @numba.njit(cache=True)
@@ -349,6 +212,14 @@ def gradient_cmps(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, pmin)
         for a in range(dim):
             g[i, a] *= dim / n0
     return g
+
+
+def concentration_gradient(x, indptr, indices, nrows, use, re, kernel, n0, rows):
+    """d/n0 sum_j r_ij/|r_ij|^2 w_ij for rows with rows[i]: the gradient of the particle
+    concentration (shifting) and the zeroth moment of the pair form (balanced gradient);
+    eq. 12's pair form with P = 1 and P_hat = 0, halved."""
+    return 0.5 * gradient_cmps(x, np.ones(len(x)), indptr, indices, nrows, use, re, kernel, n0,
+                               rows, np.zeros(len(x)))
 
 
 @numba.njit(cache=True)
@@ -477,37 +348,6 @@ def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, 
             g[i, 2] = ((c01 * c12 - c02 * c11) * b0 + (c01 * c02 - c00 * c12) * b1
                        + (c00 * c11 - c01 * c01) * b2) / det
     return g
-
-
-@numba.njit(cache=True)
-def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rho, g):
-    """Adami et al. (2012) wall pressure: for rows with rows[i],
-    P_i = sum_j (P_j + rho g.(x_i - x_j)) w_ij / sum_j w_ij over the fluid neighbours j
-    within re (the fluid pressure carried hydrostatically to the wall particle); other rows
-    and rows without a fluid neighbour keep p[i]."""
-    dim = x.shape[1]
-    out = p[:nrows].copy()
-    for i in range(nrows):
-        if not rows[i]:
-            continue
-        sw = 0.0
-        swp = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            if not fluid[j]:
-                continue
-            r2 = dist2(x, i, j)
-            w = weight(np.sqrt(r2), re, kernel)
-            if w == 0.0:
-                continue
-            h = 0.0
-            for a in range(dim):
-                h += g[a] * (x[i, a] - x[j, a])
-            sw += w
-            swp += w * (p[j] + rho * h)
-        if sw > 0.0:
-            out[i] = swp / sw
-    return out
 
 
 @numba.njit(cache=True)

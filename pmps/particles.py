@@ -1,7 +1,9 @@
 """Particle kinds and the structure-of-arrays container held by each rank.
 
-A rank's arrays hold its owned particles first (rows 0..n_owned-1) and then the ghost
-(halo) copies of neighbours owned by other ranks.  Positions and velocities are (N, d).
+A rank's arrays hold its owned particles; the step adds the ghost (halo) copies of
+neighbours owned by other ranks after them (:class:`pmps.state.LocalState`).  Positions
+and velocities are (N, d).  What a kind does is a property of the kind, looked up in the
+tables below, so code asks ``parts.fluid`` or ``in_ppe(kind)`` and never compares codes.
 """
 from dataclasses import dataclass, field
 
@@ -12,17 +14,45 @@ WALL = 1
 DUMMY = 2
 KIND_NAMES = {FLUID: "fluid", WALL: "wall", DUMMY: "dummy"}
 
+# per kind code: moves with the flow (the rest are fixed solids: wall rows, dummy rows);
+# takes part in the Laplacian and has a PPE row (dummy rows only add number density)
+_MOVES = np.array([True, False, False])
+_IN_PPE = np.array([True, True, False])
+_WALL_ROW = np.array([False, True, False])
+
+
+def is_fluid(kind):
+    """Mask of the fluid particles among kind codes (any shape)."""
+    return _MOVES[kind]
+
+
+def is_solid(kind):
+    """Mask of the fixed solid particles (wall and dummy rows): the wall-like ones."""
+    return ~_MOVES[kind]
+
+
+def in_ppe(kind):
+    """Mask of the particles in the Laplacian and the PPE (fluid and wall rows)."""
+    return _IN_PPE[kind]
+
+
+def is_wall_row(kind):
+    """Mask of the wall particles proper (the row in the PPE, not the dummy rows)."""
+    return _WALL_ROW[kind]
+
 
 @dataclass
 class Particles:
-    """Owned particles of one rank (ghosts live in the step's local arrays)."""
+    """Owned particles of one rank."""
     x: np.ndarray        # (N, d) position [m]
     u: np.ndarray        # (N, d) velocity [m/s]
     p: np.ndarray        # (N,) pressure [Pa]
     kind: np.ndarray     # (N,) int8: FLUID, WALL, DUMMY
-    gid: np.ndarray      # (N,) int64 global id, unique over all ranks, fixed for a particle's life
+    gid: np.ndarray      # (N,) int64 global id, unique over all ranks, never reused
     surface: np.ndarray = field(default=None)  # (N,) bool, free-surface (Dirichlet) flag of the last step
     wall: np.ndarray = field(default=None)     # (N,) int32 index of the case's wall entry, -1 for fluid
+
+    FIELDS = ("x", "u", "p", "kind", "gid", "surface", "wall")
 
     def __post_init__(self):
         if self.surface is None:
@@ -38,9 +68,20 @@ class Particles:
     def dim(self):
         return self.x.shape[1]
 
+    @property
+    def fluid(self):
+        return is_fluid(self.kind)
+
+    @property
+    def solid(self):
+        return is_solid(self.kind)
+
+    @property
+    def in_ppe(self):
+        return in_ppe(self.kind)
+
     def select(self, mask):
-        return Particles(self.x[mask], self.u[mask], self.p[mask], self.kind[mask],
-                         self.gid[mask], self.surface[mask], self.wall[mask])
+        return Particles(*(getattr(self, f)[mask] for f in self.FIELDS))
 
     # columns of the packed float64 form used to move particles between ranks
     def pack(self, idx=None):
@@ -65,4 +106,4 @@ class Particles:
             return Particles(np.zeros((0, dim)), np.zeros((0, dim)), np.zeros(0),
                              np.zeros(0, np.int8), np.zeros(0, np.int64))
         return Particles(*(np.concatenate([getattr(p, f) for p in parts])
-                           for f in ("x", "u", "p", "kind", "gid", "surface", "wall")))
+                           for f in Particles.FIELDS))

@@ -44,7 +44,16 @@ SMALL_SYSTEM = 8000
 
 
 def init_petsc(argv):
-    """Initialise petsc4py with the PETSc options of the command line (call once, first)."""
+    """Initialise petsc4py with the PETSc options of the command line (call once, first).
+
+    Debian's petsc4py finds PETSc only through PETSC_DIR unless petsc-dev is installed:
+    when it is not set, the system's real-scalar PETSc is used."""
+    import glob
+    import os
+    if "PETSC_DIR" not in os.environ:
+        found = sorted(glob.glob("/usr/lib/petscdir/petsc*/*-real"))
+        if found:
+            os.environ["PETSC_DIR"] = found[-1]
     import petsc4py
     petsc4py.init([sys.argv[0]] + list(argv))
 

@@ -16,68 +16,22 @@ import numpy as np
 import yaml
 
 from . import geometry, operators
+from .boundaries.domain import DomainExit
 from .case import Case
+from .initial import RestartError, initial_particles
 from .integrator import Stepper, Unstable
-from .monitors import WallLines, monitor_values
+from .monitors import monitor_values
 from .io import ProbeTable, StateFile, write_xdmf
 from .io.hdf5 import read_last_frame
-from .particles import DUMMY, FLUID, KIND_NAMES, Particles
+from .particles import KIND_NAMES
 from .parallel import Distributor
-from .ppe import PressureSolver, SolverError
+from .ppe import SolverError
 
 # errors raised on every rank at once (decided from global reductions): after one of
 # these the ranks can still finish collectively
 COLLECTIVE_ERRORS = (Unstable, SolverError, KeyboardInterrupt)
 
-
-class RestartError(ValueError):
-    """The run directory holds no state this case can go on from."""
-
-
-def initial_particles(case: Case, dist: Distributor, frame=None, generated=None) -> Particles:
-    """Generate the case's particles (identically on every rank) and keep this rank's slab;
-    with ``frame`` (a state.h5 frame, pmps.io.hdf5.read_last_frame) the particles of that
-    frame, in the state it holds.  ``generated``: geometry.generate(case), if the caller
-    has it already."""
-    x, kind, wall = generated if generated is not None else geometry.generate(case)
-    gid = np.arange(len(x), dtype=np.int64)
-    u, p, surface = np.zeros_like(x), np.zeros(len(x)), np.zeros(len(x), bool)
-    if frame is not None:
-        gid = _check_frame(case, frame, x, kind)
-        kind, wall = kind[gid], wall[gid]
-        x, u, p = frame["position"], frame["velocity"], frame["pressure"]
-        surface = frame["surface"].astype(bool)
-    dist.cuts = _initial_cuts(x, dist)
-    mine = dist.owner(x) == dist.rank
-    return Particles(x[mine].copy(), u[mine].copy(), p[mine].copy(), kind[mine], gid[mine],
-                     surface[mine].copy(), wall[mine])
-
-
-def _check_frame(case, frame, x, kind):
-    """The frame's particle ids, after checking that they are this case's particles: the
-    same kinds, and wall and dummy particles (which never move) where the case puts them."""
-    gid = frame["id"].astype(np.int64)
-    if frame["position"].shape[1:] != (case.dim,):
-        raise RestartError(f"the saved state is {frame['position'].shape[1]}-dimensional, "
-                           f"the case {case.dim}-dimensional")
-    if len(gid) and (gid.min() < 0 or gid.max() >= len(x) or len(np.unique(gid)) != len(gid)):
-        raise RestartError("the saved particle ids are not those of this case's particles "
-                           "(changed fluid, walls or particles.l0?)")
-    fixed = frame["kind"] != FLUID
-    if (frame["kind"] != kind[gid]).any() or not np.allclose(
-            frame["position"][fixed], x[gid[fixed]], rtol=0.0, atol=1e-9 * case.l0):
-        raise RestartError("the saved wall particles are not where this case puts them "
-                           "(changed walls or particles.l0?)")
-    return gid
-
-
-def _initial_cuts(x, dist):
-    if dist.size == 1:
-        return dist.cuts
-    c = np.sort(x[:, dist.axis])
-    k = (len(c) * np.arange(1, dist.size)) // dist.size
-    inner = 0.5 * (c[k - 1] + c[k])
-    return np.concatenate([[-np.inf], inner, [np.inf]])
+__all__ = ["Run", "RestartError", "COLLECTIVE_ERRORS", "initial_particles"]
 
 
 class Run:
@@ -103,23 +57,18 @@ class Run:
             parts = initial_particles(case, self.dist, generated=generated)
         self.restarted_from = None if frame is None else {"time": frame["time"],
                                                            "step": frame["step"]}
-        self.solver = PressureSolver(self.dist.comm_for_petsc(), case.solver.prefix,
-                                     case.solver.options, case.solver.reuse_preconditioner)
-        # scheme.gradient = balanced: its correction's graph Laplacian has a solver of its
-        # own (options -bal_*; the correction needs no more than 4 digits)
-        self.balance_solver = (PressureSolver(self.dist.comm_for_petsc(), "bal_",
-                                              {"ksp_rtol": 1.0e-4}, what="balanced-gradient")
-                               if case.scheme.gradient == "balanced" else None)
-        self.stepper = Stepper(case, self.dist, self.solver, parts, self.balance_solver)
         # the counts at t = 0 (generated identically on every rank)
         kind0 = generated[1]
         self.n_initial = {KIND_NAMES[k]: int((kind0 == k).sum()) for k in KIND_NAMES}
+        # ids after those of the initial particles (and of any created before the frame)
+        next_id = len(kind0) if frame is None else frame["next_id"] or max(
+            len(kind0), int(frame["id"].max(initial=-1)) + 1)
+        self.stepper = Stepper(case, self.dist, parts, next_id=next_id)
         if frame is not None:
-            # the ones missing from the frame had left the domain before it
-            self.stepper.resume(frame["time"], frame["step"], len(kind0) - len(frame["id"]))
+            self.stepper.resume(frame["time"], frame["step"])
+            # the ids missing from the frame were removed before it (left the domain)
+            self.stepper.boundaries.find(DomainExit).left = next_id - len(frame["id"])
         self.status = "not started"
-        self.walls = WallLines(case) if case.dim == 2 else None
-        self.penetration = {"max_count": 0, "steps_with_penetration": 0, "first_time": None}
 
     def _columns(self):
         return [p.name for p in self.case.probes] + [m.name for m in self.case.monitors]
@@ -141,7 +90,7 @@ class Run:
     # -- observables ---------------------------------------------------------
     def probe_values(self):
         p = self.stepper.parts
-        use = p.kind != DUMMY
+        use = p.in_ppe
         sums = np.zeros(2 * len(self.case.probes))
         for k, pr in enumerate(self.case.probes):
             sums[2 * k:2 * k + 2] = operators.probe_sums(
@@ -150,18 +99,6 @@ class Run:
         values = [swp / sw if sw > 0 else 0.0 for swp, sw in sums.reshape(-1, 2)]
         n_star = self.stepper.n_star if self.stepper.step_count else None
         return values + monitor_values(self.case, p, n_star, self.stepper.c.n0, self.dist)
-
-    def check_walls(self):
-        """Count fluid particles on or behind a wall's particle line (every step)."""
-        if self.walls is None:
-            return
-        n = self.walls.count(self.stepper.parts, self.dist)
-        pen = self.penetration
-        if n:
-            pen["steps_with_penetration"] += 1
-            pen["max_count"] = max(pen["max_count"], n)
-            if pen["first_time"] is None:
-                pen["first_time"] = self.stepper.t
 
     # -- the loop --------------------------------------------------------------
     def run(self):
@@ -192,7 +129,7 @@ class Run:
 
         def write_frame():
             with st.timers.phase("output"):
-                h5.write(st.t, st.step_count, st.parts)
+                h5.write(st.t, st.step_count, st.parts, st.ids.next_id)
                 if root:
                     write_xdmf(os.path.join(self.out_dir, "state.xdmf"), "state.h5",
                                h5.frames, case.dim)
@@ -210,8 +147,6 @@ class Run:
                         write_frame()     # the final state too (a restart goes on from it)
                     break
                 st.step()
-                with st.timers.phase("monitors"):
-                    self.check_walls()
                 now = time.perf_counter()
                 if ref is None:
                     # rate and ETA count from the end of the first step: it includes
@@ -281,24 +216,27 @@ class Run:
             "restarted_from": self.restarted_from,
             "particles_initial": self.n_initial,
             "particles_final": counts,
-            "particles_left_domain": st.left_domain,
-            "particles_left_domain_first": st.escaped,
-            "wall_penetration": self.penetration,
-            "wall_reflections": dist.sum(int(st.wall_reflections)),
+            # the boundaries' entries (below) where the case has those boundaries
+            "particles_left_domain": 0,
+            "particles_left_domain_first": [],
+            "wall_penetration": {"max_count": 0, "steps_with_penetration": 0,
+                                 "first_time": None},
+            "wall_reflections": 0,
             "ppe_iterations": {"mean": float(np.mean(its)) if its else 0.0,
                                "max": int(max(its)) if its else 0, "per_step": its},
             "phase_time_s": phases,
             "phase_time_max_s": phases_max,
             "extra_neighbour_searches": dist.sum(st.extra_searches),
-            "preconditioner_setups": self.solver.setups,
+            "preconditioner_setups": st.pressure.solver.setups,
             "load": {"owned": [a for a, _ in load], "ghosts": [b for _, b in load],
                      "imbalance": max(a for a, _ in load) / max(1e-300, np.mean([a for a, _ in load])),
                      "work": work, "work_imbalance": max(work) / max(1e-300, float(np.mean(work)))},
             "lattice": {"n0": st.c.n0, "n0_lap": st.c.n0_lap, "lambda": st.c.lam},
             "machine": {"python": platform.python_version(), "host_cpus": os.cpu_count()},
         }
-        if self.balance_solver is not None:
-            bi = st.balance_iterations
+        out.update(st.boundaries.summary(dist))
+        bi = getattr(st.gradient, "iterations", None)
+        if bi is not None:
             out["balance_iterations"] = {"mean": float(np.mean(bi)) if bi else 0.0,
                                          "max": int(max(bi)) if bi else 0}
         return out

@@ -8,7 +8,7 @@ Layout (N particles in the frame, d dimensions):
                   /kind      (N,)   int8     0 fluid, 1 wall, 2 dummy
                   /id        (N,)   int64    global particle id
                   /surface   (N,)   uint8    1 where the particle was a free-surface (P = 0) particle
-                  attrs: time [s], step
+                  attrs: time [s], step, next_id (the first global id not yet used)
     attrs of /: case (the validated case as JSON), dim, l0, ranks
 
 Rows are in rank order (rank 0's particles first); sort by /id to follow particles.
@@ -58,7 +58,7 @@ class StateFile:
                 self._next = int(name) + 1
         self.f.flush()
 
-    def write(self, t, step, parts):
+    def write(self, t, step, parts, next_id):
         n = parts.n
         offset = self.dist.exscan(n)
         total = self.dist.sum(n)
@@ -77,6 +77,7 @@ class StateFile:
             else:
                 ds[...] = a
         # time and step last: a frame without them was cut short (read_last_frame skips it)
+        g.attrs["next_id"] = int(next_id)
         g.attrs["time"] = t
         g.attrs["step"] = step
         self.f.flush()
@@ -90,7 +91,8 @@ class StateFile:
 
 def read_last_frame(path):
     """The last frame of a state.h5 (serial read, every rank may call it): a dict of the
-    FIELDS plus time and step; ValueError when the file or its frames are missing."""
+    FIELDS plus time, step and next_id (None in files written before ids were saved);
+    ValueError when the file or its frames are missing."""
     try:
         f = h5py.File(path, "r")
     except OSError:
@@ -104,6 +106,7 @@ def read_last_frame(path):
         d = {k: g[k][...] for k in FIELDS}
         d["time"] = float(g.attrs["time"])
         d["step"] = int(g.attrs["step"])
+        d["next_id"] = int(g.attrs["next_id"]) if "next_id" in g.attrs else None
     return d
 
 

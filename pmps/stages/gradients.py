@@ -1,21 +1,88 @@
-"""Pressure gradients at r* (method.md section 5, cause 3): scheme.gradient."""
+"""Pressure gradients <grad P> at r* for the fluid rows (method.md section 5, cause 3):
+scheme.gradient.  Retired: eq. 12 as printed (``cmps``: no force on a linear field) and
+the plain pair form (``symmetric``: off by 2 P_i on a disordered arrangement); their
+kernel, :func:`pmps.operators.gradient_cmps`, stays for shifting and the balanced form."""
+import numpy as np
+
+from .. import operators as ops
+from ..ppe import PressureSolver
+from .pressure import ppe_rows
 from .registry import register
 
 
+class _Gradient:
+    def __init__(self, setup):
+        self.s, self.c = setup.scheme, setup.c
+
+    def pressure(self, st):
+        (p,) = st.exchange(st.p)
+        return p
+
+
 @register("gradient", "original")
-class Original:
+class Original(_Gradient):
     doc = "eq. 4, (P_j - P_hat_i) with P_hat_i the minimum over i and its neighbours"
+
+    def __call__(self, st):
+        c, p = self.c, self.pressure(st)
+        return ops.gradient_original(st.x, p, st.near.ptr, st.near.idx, st.n, st.in_ppe,
+                                     c.re_n, c.kernel, c.n0, st.parts.fluid)
 
 
 @register("gradient", "corrected")
-class Corrected:
+class Corrected(_Gradient):
     doc = ("eq. 4 times the inverse of the correction matrix C_i = d/n0 sum_j w_ij r_ij "
            "r_ij^T/|r_ij|^2 (Khayyer & Gotoh 2011), exact for a linear field on any "
            "arrangement; eq. 4 where det C_i < gradient_min_det")
 
+    def __call__(self, st):
+        c, p = self.c, self.pressure(st)
+        return ops.gradient_corrected(st.x, p, st.near.ptr, st.near.idx, st.n, st.in_ppe,
+                                      c.re_n, c.kernel, c.n0, st.parts.fluid,
+                                      self.s.gradient_min_det)
+
 
 @register("gradient", "balanced")
-class Balanced:
+class Balanced(_Gradient):
     doc = ("momentum-conserving: the pair form (P_i + P_j) on pair vectors corrected to sum "
            "to zero on every solved fluid row (a graph-Laplacian solve, options -bal_*), plus "
            "gradient_stabiliser times eq. 12; exact on the perfect lattice")
+
+    def __init__(self, setup):
+        super().__init__(setup)
+        self.timers = setup.timers
+        # the correction needs no more than 4 digits
+        self.solver = PressureSolver(setup.dist.comm_for_petsc(), "bal_", {"ksp_rtol": 1.0e-4},
+                                     what="balanced-gradient")
+        self.iterations = []
+
+    def __call__(self, st):
+        """lam (one vector per particle) solves the graph Laplacian of the PPE's pairs,
+        sum_j w_lap,ij (lam_j - lam_i) = -b_i with b_i = sum_j r_ij/|r_ij|^2 w_ij, on the
+        solved fluid rows, lam = 0 on walls and the free surface: there the corrected pair
+        vectors sum to zero, so the pair form's 2 P_i b_i error is gone while every pair
+        term stays antisymmetric (operators.gradient_balanced)."""
+        c, s, sy = self.c, self.s, st.system
+        p = self.pressure(st)
+        near = st.near
+        b = ops.concentration_gradient(st.x, near.ptr, near.idx, st.n, st.in_ppe, c.re_n,
+                                       c.kernel, c.n0, st.parts.fluid) * (c.n0 / c.dim)
+        pmin = ops.local_minimum(st.x, p, near.ptr, near.idx, st.n, st.in_ppe, c.re_n)
+        with self.timers.phase("assembly"):
+            # the PPE's rows; walls and the surface are Dirichlet rows (lam = 0)
+            ptr, cols, vals, _ = ppe_rows(st.w_lap, st.wide.ptr, st.wide.idx, st.n, sy.unknown,
+                                          sy.dirichlet | ~st.fluid, st.in_ppe, 1.0,
+                                          np.zeros(st.n), c.n0_lap)
+        solved = st.parts.fluid & ~st.surface
+        rhs = np.where(solved[:, None], b, 0.0)[sy.rows]
+        with self.timers.phase("solve"):
+            sol, its = self.solver.solve(int(sy.rows.sum()), ptr, cols, vals, rhs,
+                                         same_layout=False)
+        self.iterations.append(its)
+        lam = np.zeros((st.n, c.dim))
+        lam[sy.rows] = sol
+        lam[~solved] = 0.0
+        lam, pmin = st.exchange(lam, pmin)
+        return ops.gradient_balanced(st.x, p, pmin, lam, near.ptr, near.idx, st.wide.ptr,
+                                     st.wide.idx, st.n, st.in_ppe, c.re_n, c.re_lap, c.kernel,
+                                     c.n0, st.parts.fluid, s.gradient_stabiliser)

@@ -1,27 +1,84 @@
-"""PPE source terms b of -<lap P> = b (method.md section 3): scheme.source."""
+"""PPE source terms: the right-hand side b of -<lap P> = b for every owned row (method.md
+section 3), scheme.source.  b = (rho/dt^2) S / n0 with the S of each class's ``doc``.
+
+A class lists in ``needs`` what the step must compute for it: ``n_start`` is n^t, the
+number density at the step's start.
+"""
+import numpy as np
+
+from .. import operators as ops
 from .registry import register
 
 
+class _Source:
+    needs = frozenset()
+
+    def __init__(self, setup):
+        self.s, self.c = setup.scheme, setup.c
+
+    def scale(self, st):
+        return self.c.rho / st.dt ** 2 / self.c.n0
+
+
 @register("source", "original")
-class Original:
+class Original(_Source):
     doc = "relaxation (n* - n0) (eq. 11)"
+
+    def __call__(self, st):
+        return self.s.relaxation * self.scale(st) * (st.n_star - self.c.n0)
 
 
 @register("source", "step")
-class Step:
+class Step(_Source):
     doc = "relaxation (n* - n^t) (eq. 27, the paper's single-layer source)"
+    needs = frozenset({"n_start"})
+
+    def __call__(self, st):
+        return self.s.relaxation * self.scale(st) * (st.n_star - st.n_start)
+
+
+class _Relaxed(_Source):
+    """The sources with the pull gamma (n^t - n0) of the fluid's density error back to 0."""
+    needs = frozenset({"n_start"})
+
+    def relax(self, st):
+        s, c = self.s, self.c
+        err = st.n_start - c.n0
+        if s.relax_smoothing:
+            # the Shepard average over the non-surface fluid within re_lap at x^t
+            e, free = st.exchange(err, st.surface)
+            err = ops.shepard_average(st.x_start, e, st.wide_start.ptr, st.wide_start.idx,
+                                      st.n, st.fluid & ~free, c.re_lap, c.kernel)
+        return np.where(st.parts.fluid, s.gamma * err, 0.0)
+
+    def divergence(self, st):
+        """<div u*> of the owned rows at r* (re_n)."""
+        c = self.c
+        return ops.divergence(st.x, st.u, st.near.ptr, st.near.idx, st.n, st.in_ppe, c.re_n,
+                              c.kernel, c.n0)
 
 
 @register("source", "step+relax")
-class StepRelax:
+class StepRelax(_Relaxed):
     doc = "alpha (n* - n^t) + gamma (n^t - n0) on fluid, alpha (n* - n^t) on walls"
+
+    def __call__(self, st):
+        return self.scale(st) * (self.s.alpha * (st.n_star - st.n_start) + self.relax(st))
 
 
 @register("source", "mixed")
-class Mixed:
+class Mixed(_Relaxed):
     doc = "-dt n0 div u* + gamma (n^t - n0) on fluid (Tanaka & Masunaga, eq. 18)"
+
+    def __call__(self, st):
+        div = self.divergence(st)
+        return self.scale(st) * (-st.dt * self.c.n0 * div + self.relax(st))
 
 
 @register("source", "div+relax")
-class DivRelax:
+class DivRelax(_Relaxed):
     doc = "alpha (-dt n0 div u*) + gamma (n^t - n0) on fluid, alpha (-dt n0 div u*) on walls"
+
+    def __call__(self, st):
+        div = self.divergence(st)
+        return self.scale(st) * (-self.s.alpha * st.dt * self.c.n0 * div + self.relax(st))

@@ -1,17 +1,35 @@
-"""Free-surface rules for fluid particles (method.md section 4): scheme.surface_rule."""
+"""Free-surface rules for the fluid (method.md section 4): scheme.surface_rule.  A rule
+gives the Dirichlet (P = 0) flags of every owned row; the wall model then decides its wall
+rows (pmps.boundaries.walls)."""
 from .registry import register
 
 
+class _Rule:
+    def __init__(self, setup):
+        self.s, self.c = setup.scheme, setup.c
+
+
 @register("surface_rule", "single")
-class Single:
+class Single(_Rule):
     doc = "n* < surface_beta n0 (eq. 24)"
+
+    def __call__(self, st):
+        return st.n_star < self.s.surface_beta * self.c.n0
 
 
 @register("surface_rule", "two_radius")
-class TwoRadius:
+class TwoRadius(_Rule):
     doc = "n*(re_n) < surface_beta n0 and n*(re_lap) < surface_beta2 n0_lap (eq. 26)"
+
+    def __call__(self, st):
+        s, c = self.s, self.c
+        return (st.n_star < s.surface_beta * c.n0) & (st.n_lap < s.surface_beta2 * c.n0_lap)
 
 
 @register("surface_rule", "divergence")
-class Divergence:
+class Divergence(_Rule):
     doc = "div r = d n*(re_lap)/n0_lap < surface_divergence (Lee et al. 2008)"
+
+    def __call__(self, st):
+        c = self.c
+        return c.dim * st.n_lap / c.n0_lap < self.s.surface_divergence

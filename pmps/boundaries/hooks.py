@@ -1,0 +1,90 @@
+"""The boundaries of a case as one object whose hooks the step calls.
+
+Each boundary is an object that defines only the hooks it needs:
+
+- ``surface(st, flags) -> flags``: Dirichlet (P = 0) flags of the owned rows, after the
+  fluid's surface rule;
+- ``after_solve(st)``: after the pressure solve (may replace ``st.p``);
+- ``after_move(st, x, u)``: the owned particles' new positions and velocities, in place;
+- ``after_step(parts, t)``: once the step is done (counts, checks);
+- ``remove(parts, t) -> mask | None``: owned particles to remove, None when no rank
+  removes any (decided collectively);
+- ``create(st) -> Particles | None``: particles to add on this rank (ids are given by
+  the step); every rank calls it;
+- ``summary(dist) -> dict``: entries for summary.json (collective).
+
+A case builds only the boundaries it uses (:func:`build`), so a closed tank pays nothing
+for inflow code, a 3D case nothing for 2D wall checks.
+"""
+from __future__ import annotations
+
+from ..stages.registry import get
+from .domain import DomainExit
+from .penetration import Penetration
+from .reflection import Reflection
+from .wall_pressure import ExtrapolatedWallPressure
+
+HOOKS = ("surface", "after_solve", "after_move", "after_step", "remove", "create", "summary")
+
+
+class Boundaries:
+    def __init__(self, objects):
+        self.objects = list(objects)
+        self.hooks = {h: [getattr(o, h) for o in self.objects if hasattr(o, h)] for h in HOOKS}
+
+    def find(self, cls):
+        """The boundary of type cls, or None."""
+        return next((o for o in self.objects if isinstance(o, cls)), None)
+
+    def surface(self, st, flags):
+        for hook in self.hooks["surface"]:
+            flags = hook(st, flags)
+        return flags
+
+    def after_solve(self, st):
+        for hook in self.hooks["after_solve"]:
+            hook(st)
+
+    def after_move(self, st, x, u):
+        for hook in self.hooks["after_move"]:
+            hook(st, x, u)
+
+    def after_step(self, parts, t):
+        for hook in self.hooks["after_step"]:
+            hook(parts, t)
+
+    def remove(self, parts, t):
+        """The union of what the boundaries remove (None when nothing, on every rank)."""
+        out = None
+        for hook in self.hooks["remove"]:
+            mask = hook(parts, t)
+            if mask is not None:
+                out = mask if out is None else out | mask
+        return out
+
+    def create(self, st):
+        """New particles of this rank from every boundary that creates some (a list)."""
+        return [p for p in (hook(st) for hook in self.hooks["create"]) if p is not None]
+
+    def summary(self, dist):
+        out = {}
+        for hook in self.hooks["summary"]:
+            out.update(hook(dist))
+        return out
+
+
+def build(setup, extra=()):
+    """The boundaries a case uses, in the order their hooks run; ``extra`` appends
+    boundary objects made elsewhere (tests)."""
+    case, s = setup.case, setup.scheme
+    out = []
+    if case.walls:
+        out.append(get("wall_model", s.wall_model)(setup))
+        if s.wall_pressure == "extrapolated":
+            out.append(ExtrapolatedWallPressure(setup))
+        if case.dim == 2:
+            if s.wall_reflection:
+                out.append(Reflection(setup))
+            out.append(Penetration(setup))
+    out.append(DomainExit(setup))
+    return Boundaries(list(out) + list(extra))

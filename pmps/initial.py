@@ -1,0 +1,76 @@
+"""The particles a run starts from: the case's geometry at t = 0, or a frame of a run
+directory (``--restart``), checked against that geometry.
+
+A frame holds every particle's state; the fixed particles (wall and dummy rows) must be
+where the case puts them, so a frame is matched to the case by position, not by id: ids
+are only unique labels, and particles may have been created or removed before the frame.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .particles import KIND_NAMES, Particles, is_solid
+
+
+class RestartError(ValueError):
+    """The run directory holds no state this case can go on from."""
+
+
+def initial_particles(case, dist, frame=None, generated=None) -> Particles:
+    """This rank's slab of the case's particles (generated identically on every rank; ids
+    are their rows), or with ``frame`` (pmps.io.hdf5.read_last_frame) of the frame's
+    particles in the state it holds.  ``generated``: geometry.generate(case), if the
+    caller has it already.  Sets the distributor's first cuts."""
+    if generated is None:
+        from .geometry import generate
+        generated = generate(case)
+    x, kind, wall = generated
+    if frame is None:
+        gid = np.arange(len(x), dtype=np.int64)
+        u, p, surface = np.zeros_like(x), np.zeros(len(x)), np.zeros(len(x), bool)
+    else:
+        wall = frame_walls(case, frame, x, kind, wall)
+        gid, kind = frame["id"].astype(np.int64), frame["kind"].astype(np.int8)
+        x, u, p = frame["position"], frame["velocity"], frame["pressure"]
+        surface = frame["surface"].astype(bool)
+    dist.cuts = _initial_cuts(x, dist)
+    mine = dist.owner(x) == dist.rank
+    return Particles(x[mine].copy(), u[mine].copy(), p[mine].copy(), kind[mine], gid[mine],
+                     surface[mine].copy(), wall[mine])
+
+
+def frame_walls(case, frame, x, kind, wall):
+    """The wall index of every particle of a frame, after checking that the frame fits the
+    case: its dimension, unique ids, known kinds, and its fixed particles exactly the
+    case's (the same kinds at the same positions, to 1e-9 l0).  RestartError otherwise."""
+    pos, fkind, gid = frame["position"], frame["kind"], frame["id"]
+    if pos.shape[1:] != (case.dim,):
+        raise RestartError(f"the saved state is {pos.shape[1]}-dimensional, the case "
+                           f"{case.dim}-dimensional")
+    if len(np.unique(gid)) != len(gid):
+        raise RestartError("the saved particle ids are not unique (not a pmps frame?)")
+    if len(fkind) and not np.isin(fkind, list(KIND_NAMES)).all():
+        raise RestartError("the saved particle kinds are not pmps's (not a pmps frame?)")
+    saved, mine = is_solid(fkind), is_solid(kind)
+    moved = RestartError("the saved wall particles are not where this case puts them "
+                         "(changed walls or particles.l0?)")
+    if saved.sum() != mine.sum():
+        raise moved
+    out = np.full(len(gid), -1, dtype=np.int32)
+    if saved.any():
+        d, j = cKDTree(x[mine]).query(pos[saved])
+        if (d > 1e-9 * case.l0).any() or len(np.unique(j)) != len(j) \
+                or (kind[mine][j] != fkind[saved]).any():
+            raise moved
+        out[saved] = wall[mine][j]
+    return out
+
+
+def _initial_cuts(x, dist):
+    if dist.size == 1:
+        return dist.cuts
+    c = np.sort(x[:, dist.axis])
+    k = (len(c) * np.arange(1, dist.size)) // dist.size
+    inner = 0.5 * (c[k - 1] + c[k])
+    return np.concatenate([[-np.inf], inner, [np.inf]])

@@ -1,0 +1,20 @@
+"""The explicit prediction (method.md eqs. 19-21): u* = u^n + dt (nu <lap u^n> + g) on the
+fluid, r* = r^n + dt u*; fixed particles keep u* = 0.  No viscous term when nu = 0."""
+import numpy as np
+
+from .. import operators as ops
+
+
+class Prediction:
+    def __init__(self, setup):
+        self.c = setup.c
+        self.viscous = setup.c.nu > 0.0
+
+    def __call__(self, st):
+        c, p, dt = self.c, st.parts, st.dt
+        acc = np.broadcast_to(c.gravity, (st.n, c.dim)).copy()
+        if self.viscous:
+            acc += c.nu * ops.laplacian_vector(st.x, st.u, st.wide.ptr, st.wide.idx, st.n,
+                                               p.fluid, c.re_lap, c.kernel, c.lap_coef)
+        u = np.where(p.fluid[:, None], p.u + dt * acc, 0.0)
+        return u, p.x + dt * u

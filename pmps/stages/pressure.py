@@ -1,0 +1,165 @@
+"""The pressure stage: numbers the PPE rows over all ranks, assembles this rank's rows
+(eq. 5, with the Dirichlet rows of the surface) and solves them (pmps.ppe, PETSc).
+
+Every owned particle in the Laplacian has a row; surface particles' rows are Dirichlet
+rows (P = 0), so the system's size changes only when particles move between ranks, leave
+or are created, and the solver may keep its preconditioner.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from ..ppe import PressureSolver
+
+
+@dataclass
+class System:
+    """The PPE of one step, as assembled on this rank (the balanced gradient solves on the
+    same pairs; tests compare it across rank counts)."""
+    unknown: np.ndarray     # (N,) global row number of every local particle, -1: no row
+    dirichlet: np.ndarray   # (N,) the row is P = 0 (the final surface flags, ghosts too)
+    rows: np.ndarray        # (n,) owned particles with a row
+    start: int              # this rank's first row
+    ptr: np.ndarray         # CSR of the owned rows (global columns)
+    cols: np.ndarray
+    vals: np.ndarray
+    rhs: np.ndarray
+
+
+class Pressure:
+    def __init__(self, setup):
+        case, c = setup.case, setup.c
+        self.c, self.dist, self.timers = c, setup.dist, setup.timers
+        self.compressibility = case.scheme.compressibility
+        self.warm_start = case.solver.warm_start
+        self.solver = PressureSolver(setup.dist.comm_for_petsc(), case.solver.prefix,
+                                     case.solver.options, case.solver.reuse_preconditioner)
+        self.iterations = []
+
+    def number(self, mask):
+        """Global row numbers: this rank's rows are start, start+1, ...; -1 elsewhere."""
+        start = self.dist.exscan(int(mask.sum()))
+        unknown = np.full(len(mask), -1, dtype=np.int64)
+        unknown[mask] = start + np.arange(int(mask.sum()))
+        return unknown, start
+
+    def __call__(self, st, rhs):
+        """Solve -<lap P> = rhs (collective).  Returns the owned rows' pressure and the
+        final surface flags: a particle with no neighbour in the Laplacian is a splash, so
+        it becomes a surface particle."""
+        c = self.c
+        surface = st.surface
+        diag_extra = np.full(st.n, self.compressibility * c.rho / st.dt ** 2)
+        unknown, start = self.number(st.parts.in_ppe)
+        rows = unknown >= 0
+        for _attempt in range(2):
+            unk, dirichlet = st.exchange(unknown, surface)
+            with self.timers.phase("assembly"):
+                ptr, cols, vals, diag_w = ppe_rows(
+                    st.w_lap, st.wide.ptr, st.wide.idx, st.n, unk, dirichlet, st.in_ppe,
+                    c.lap_coef, diag_extra, c.lap_coef * c.n0_lap)
+            isolated = (diag_w == 0.0) & ~surface[rows] & (self.compressibility == 0.0)
+            if not self.dist.any(isolated.any()):
+                break
+            surface = surface.copy()
+            surface[np.flatnonzero(rows)[isolated]] = True
+        free = rows & ~surface
+        b = np.where(free, rhs, 0.0)[rows]
+        st.system = System(unk, dirichlet, rows, start, ptr, cols, vals, b)
+        guess = np.where(free, st.parts.p, 0.0)[rows] if self.warm_start else None
+        with self.timers.phase("solve"):
+            sol, its = self.solver.solve(int(rows.sum()), ptr, cols, vals, b, guess,
+                                         same_layout=st.same_layout)
+        self.iterations.append(its)
+        p = np.zeros(st.n)
+        p[rows] = sol
+        p[~free] = 0.0
+        return p, surface
+
+
+@numba.njit(cache=True, inline="always")
+def _sort_row(cols, vals, lo, hi):
+    """Insertion sort of cols[lo:hi] (vals alongside): linear when nearly sorted."""
+    for a in range(lo + 1, hi):
+        c = cols[a]
+        v = vals[a]
+        b = a - 1
+        while b >= lo and cols[b] > c:
+            cols[b + 1] = cols[b]
+            vals[b + 1] = vals[b]
+            b -= 1
+        cols[b + 1] = c
+        vals[b + 1] = v
+
+
+@numba.njit(cache=True)
+def ppe_rows(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, coef,
+             diag_extra, dirichlet_diag):
+    """Rows of A = -<lap> for the PPE unknowns among rows 0..nrows-1 (eq. 5).
+
+    ``w_pair[q]`` is the Laplacian's weight w(|r_ij|, re_lap) of the pair (i, indices[q])
+    (from :func:`pmps.operators.densities`).  ``unknown[j]`` is the global row number of
+    local particle j, or -1 when it has no row.  ``dirichlet[j]`` marks a row whose
+    pressure is fixed at P = 0 (surface): its row is ``dirichlet_diag`` on the diagonal
+    alone, so that the system keeps one row per particle while the flags change.
+    ``in_lap[j]``: j takes part in the Laplacian at all (dummy particles do not).  Row i:
+    A_ii = coef sum_j w_ij + diag_extra[i],  A_ij = -coef w_ij for a free unknown j; a
+    neighbour at P = 0 (Dirichlet or without a row) only adds to the diagonal.  Returns
+    the CSR (indptr, global columns, values) of the rows in local order and each row's sum
+    of w_ij (0: an isolated row; 0 for Dirichlet rows).  A row's columns ascend (PETSc's
+    zero-copy sequential matrix needs them sorted and inserts sorted rows without
+    shifting): the diagonal, then the neighbours in list order (nearly sorted for
+    cell-ordered particles), put in order by insertion.
+    """
+    nnz = 0
+    nrow_out = 0
+    for i in range(nrows):
+        if unknown[i] >= 0:
+            nrow_out += 1
+            nnz += 1
+            if dirichlet[i]:
+                continue
+            for q in range(indptr[i], indptr[i + 1]):
+                if unknown[indices[q]] >= 0:
+                    nnz += 1
+    ptr = np.zeros(nrow_out + 1, dtype=np.int32)
+    cols = np.empty(nnz, dtype=np.int32)
+    vals = np.empty(nnz)
+    diag_w = np.zeros(nrow_out)
+    k = 0
+    r = 0
+    for i in range(nrows):
+        if unknown[i] < 0:
+            continue
+        if dirichlet[i]:
+            cols[k] = unknown[i]
+            vals[k] = dirichlet_diag
+            k += 1
+            r += 1
+            ptr[r] = k
+            continue
+        d = k              # the diagonal first; the sort below puts it in its place
+        k += 1
+        diag = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            w = w_pair[q]
+            if w == 0.0 or not in_lap[j]:
+                continue
+            diag += w
+            if unknown[j] >= 0 and not dirichlet[j]:
+                cols[k] = unknown[j]
+                vals[k] = -coef * w
+                k += 1
+        cols[d] = unknown[i]
+        vals[d] = coef * diag + diag_extra[i]
+        _sort_row(cols, vals, ptr[r], k)
+        diag_w[r] = diag
+        r += 1
+        ptr[r] = k
+    # entries were counted for every neighbour with a row; those beyond re, at P = 0 or
+    # not in the Laplacian were skipped, so compact the arrays to what was written
+    return ptr, cols[:k].copy(), vals[:k].copy(), diag_w
