@@ -264,10 +264,10 @@ def generate(case: Case):
             raise CaseError(f"fluid[{i}]: {e}") from None
     xf = np.vstack(fluid)
     owner = np.concatenate([np.full(len(f), i) for i, f in enumerate(fluid)])
-    if case.jitter > 0:
-        rng = np.random.default_rng(case.seed)
-        xf = xf + rng.uniform(-case.jitter, case.jitter, xf.shape) * l0
-    keep = _dedupe(xf, l0 * (1 - 2 * case.jitter))
+    if case.particles.jitter > 0:
+        rng = np.random.default_rng(case.particles.seed)
+        xf = xf + rng.uniform(-case.particles.jitter, case.particles.jitter, xf.shape) * l0
+    keep = _dedupe(xf, l0 * (1 - 2 * case.particles.jitter))
     if not keep.all():
         j = int(np.argmin(keep))
         raise CaseError(f"fluid[{owner[j]}]: overlaps another fluid block near "
@@ -276,7 +276,7 @@ def generate(case: Case):
     for i, line in enumerate(lines):
         a, b = line.segments()
         d, seg = distance_to_segments(xf, a, b)
-        bad = d < (0.5 - case.jitter) * l0 * (1 - 1e-6)
+        bad = d < (0.5 - case.particles.jitter) * l0 * (1 - 1e-6)
         if bad.any():
             j = int(np.argmax(bad))
             raise CaseError(f"fluid[{owner[j]}]: overlaps walls[{i}]: a fluid particle at "

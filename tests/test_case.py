@@ -298,12 +298,16 @@ def test_to_dict_is_a_case_file_of_the_same_case(path, preset):
     text = yaml.safe_dump(case.to_dict(), sort_keys=False)
     again = from_dict(yaml.safe_load(text))
     assert again.to_dict() == case.to_dict()
-    assert list(case.to_dict()) == list(C.SCHEMA)
+    assert list(case.to_dict()) == [name for name, _ in C.declared(C.Case)]
+    assert list(case.to_dict()) == ["name", "domain", "particles", "fluid", "walls", "physics",
+                                    "scheme", "time", "output", "probes", "monitors", "solver",
+                                    "parallel"]
 
 
 def test_schema_reference_lists_every_key():
     text = C.reference()
-    for name, spec in C.SCHEMA.items():
-        if isinstance(spec, C.Section):
-            for k in spec.keys:
-                assert f"`{name}.{k}`" in text
+    names = [name for name, _ in C.leaves(C.Case)]
+    assert "particles.l0" in names and "scheme.source" in names and "name" in names
+    for name in names:
+        assert f"`{name}`" in text
+

@@ -1,0 +1,32 @@
+"""The presets of ``scheme.preset``: the two coherent starting points of a case.
+
+Each preset gives, section by section, values for keys whose default is None; a key the
+case file gives (or a rule derives) wins.  The keys named here must be declared with
+default None in :mod:`.schema`.
+"""
+
+PRESETS = {
+    # the paper's scheme (single layer, step+relax, two-radius rule, Wendland) with the
+    # changes README 'Schemes' measured: corrected gradient, near-surface wall rule,
+    # shifting, re_lap 3.1
+    "improved": {
+        "scheme": dict(kernel="wendland", wall_model="single_layer", source="step+relax",
+                       relaxation=1.0, surface_rule="two_radius", regularisation="shifting",
+                       clamp_negative=False, collision=False, gradient="corrected",
+                       wall_surface="near_surface", re_lap=3.1),
+        "time": dict(courant=0.6),
+    },
+    # Koshizuka & Oka (1996) with the safeguards of method.md section 8
+    "original": {
+        "scheme": dict(kernel="mps", wall_model="dummy", source="original", relaxation=0.2,
+                       surface_rule="single", regularisation="none", clamp_negative=True,
+                       collision=True, gradient="original", wall_surface="density",
+                       re_lap=4.0),
+        "time": dict(courant=0.4),
+    },
+}
+
+
+def preset_values(section: str, name: str) -> dict:
+    """preset -> value of key ``section.name``, for the presets that give it."""
+    return {p: v[section][name] for p, v in PRESETS.items() if name in v.get(section, {})}

@@ -1,0 +1,171 @@
+"""Rules across keys: derived defaults (gravity, dummy_rows, max_speed, probe radius,
+band_axis, parallel.axis) and checks one key alone cannot make (shapes, boxes inside the
+domain, unique column names).
+
+The loader validates the sections in declaration order and, after each, runs its rule
+on ``c``: the validated sections so far, as mappings (lists of mappings for fluid, walls,
+probes, monitors) the rule may fill in.  :func:`finish` runs after the last section.
+"""
+from __future__ import annotations
+
+import math
+
+from .keys import CaseError
+
+RULES = {}
+
+
+def rule(section):
+    """Register ``fn(c)`` as the rule run after ``section`` is validated."""
+    def add(fn):
+        RULES[section] = fn
+        return fn
+    return add
+
+
+def dimension(c):
+    """The space dimension once domain is validated, else None."""
+    return len(c["domain"]["lower"]) if "domain" in c else None
+
+
+@rule("domain")
+def _domain(c):
+    domain = c["domain"]
+    dim = len(domain["lower"])
+    if dim not in (2, 3) or len(domain["upper"]) != dim:
+        raise CaseError("domain: expected lower and upper of equal length 2 or 3, got "
+                        f"{list(domain['lower'])} and {list(domain['upper'])}")
+    if not all(u > l for l, u in zip(domain["lower"], domain["upper"])):
+        raise CaseError("domain.upper: expected every component above domain.lower")
+
+
+@rule("fluid")
+def _fluid(c):
+    if not c["fluid"]:
+        raise CaseError("fluid: expected at least one block of fluid")
+    for i, b in enumerate(c["fluid"]):
+        if not all(u > l for l, u in zip(b["lower"], b["upper"])):
+            raise CaseError(f"fluid[{i}].upper: expected every component above fluid[{i}].lower")
+
+
+@rule("walls")
+def _walls(c):
+    dim = dimension(c)
+    for i, w in enumerate(c["walls"]):
+        path = f"walls[{i}]"
+        if dim != 2:
+            raise CaseError(f"{path}: walls are two-dimensional for now (domain has {dim} axes)")
+        if w["type"] == "rectangle":
+            for k in ("lower", "upper"):
+                if w[k] is None:
+                    raise CaseError(f"{path}.{k}: missing (required for type rectangle)")
+            if w["points"] is not None:
+                raise CaseError(f"{path}.points: not used by type rectangle")
+            if not all(u > l for l, u in zip(w["lower"], w["upper"])):
+                raise CaseError(f"{path}.upper: expected every component above {path}.lower")
+        else:
+            if w["points"] is None:
+                raise CaseError(f"{path}.points: missing (required for type polyline)")
+            for k in ("lower", "upper"):
+                if w[k] is not None:
+                    raise CaseError(f"{path}.{k}: not used by type polyline")
+            pts = w["points"]
+            for k in range(len(pts) - 1):
+                if all(abs(a - b) < 1e-12 for a, b in zip(pts[k], pts[k + 1])):
+                    raise CaseError(f"{path}.points[{k + 1}]: repeats the point before it")
+
+
+@rule("physics")
+def _physics(c):
+    if c["physics"]["gravity"] is None:
+        c["physics"]["gravity"] = tuple([0.0] * (dimension(c) - 1) + [-9.81])
+
+
+@rule("scheme")
+def _scheme(c):
+    scheme = c["scheme"]
+    if scheme["re_lap"] < 1.0 or scheme["re_n"] < 1.0:
+        raise CaseError("scheme.re_n/re_lap: expected radii of at least 1 (units of l0)")
+    if scheme["dummy_rows"] is None:     # enough rows to fill re_lap
+        scheme["dummy_rows"] = max(1, math.ceil(scheme["re_lap"] - 1e-9) - 1)
+    if scheme["wall_model"] == "single_layer":
+        scheme["dummy_rows"] = 0
+
+
+@rule("time")
+def _time(c):
+    time, domain = c["time"], c["domain"]
+    if time["dt_min"] > time["dt_max"]:
+        raise CaseError("time.dt_min: expected no more than time.dt_max")
+    if time["max_speed"] is None:
+        size = max(u - l for l, u in zip(domain["lower"], domain["upper"]))
+        g = math.sqrt(sum(x * x for x in c["physics"]["gravity"])) or 9.81
+        time["max_speed"] = 100.0 * math.sqrt(g * size)
+
+
+def _column_names(c, upto):
+    """The probes.csv columns taken so far (probe names, then monitor names)."""
+    return [p["name"] for p in c.get("probes", ())] + [m["name"] for m in upto]
+
+
+def _column_name(where, name, taken):
+    # probes.csv columns: probe and monitor names, unique, no commas
+    if name in taken or name == "time" or "," in name:
+        raise CaseError(f"{where}.name: expected a name unique among probes and monitors, "
+                        f"without commas (not 'time'), got {name!r}")
+
+
+@rule("probes")
+def _probes(c):
+    for i, p in enumerate(c["probes"]):
+        _column_name(f"probes[{i}]", p["name"], [q["name"] for q in c["probes"][:i]])
+        if p["radius"] is None:
+            p["radius"] = c["scheme"]["re_n"]
+        if not inside(p["position"], c["domain"]):
+            raise CaseError(f"probes[{i}].position: {list(p['position'])} is outside the domain")
+
+
+@rule("monitors")
+def _monitors(c):
+    dim = dimension(c)
+    monitors = c["monitors"]
+    for i, m in enumerate(monitors):
+        _column_name(f"monitors[{i}]", m["name"], _column_names(c, monitors[:i]))
+        if m["band_axis"] is None:
+            m["band_axis"] = dim - 1 if m["axis"] == 0 else 0
+        for k in ("axis", "band_axis"):
+            if m[k] >= dim:
+                raise CaseError(f"monitors[{i}].{k}: expected an axis below {dim}, got {m[k]}")
+        if m["reference"] is not None:
+            from ..references import REFERENCES
+            if m["reference"] not in REFERENCES:
+                raise CaseError(f"monitors[{i}].reference: expected one of "
+                                + ", ".join(REFERENCES) + f", got {m['reference']!r}")
+            if m["scale"] is None:
+                raise CaseError(f"monitors[{i}].scale: missing (needed with reference)")
+
+
+@rule("parallel")
+def _parallel(c):
+    par, domain, dim = c["parallel"], c["domain"], dimension(c)
+    if par["axis"] is None:   # the longest axis across gravity, else the longest
+        ext = [u - l for l, u in zip(domain["lower"], domain["upper"])]
+        g = [abs(x) for x in c["physics"]["gravity"]]
+        across = [a for a in range(dim) if g[a] == 0.0] if max(g) > 0 else []
+        par["axis"] = int(max(across or range(dim), key=lambda a: ext[a]))
+    if par["axis"] >= dim:
+        raise CaseError(f"parallel.axis: expected an axis below {dim}, got {par['axis']}")
+
+
+def finish(c):
+    """The rules run once every section is validated."""
+    for i, b in enumerate(c["fluid"]):
+        if not (inside(b["lower"], c["domain"]) and inside(b["upper"], c["domain"])):
+            raise CaseError(f"fluid[{i}]: block {list(b['lower'])}..{list(b['upper'])} "
+                            "extends outside the domain")
+
+
+def inside(p, box, tol=1e-12):
+    """Whether point ``p`` lies in ``box`` (a mapping or a dataclass with lower, upper)."""
+    lo, hi = (box["lower"], box["upper"]) if isinstance(box, dict) else (box.lower, box.upper)
+    return all(l - tol <= x <= h + tol for x, l, h in zip(p, lo, hi))

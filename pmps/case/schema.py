@@ -1,0 +1,284 @@
+"""The case file's declaration: one frozen dataclass per section, one field per key.
+
+A class's docstring is its section's text in the reference (``python -m pmps keys``);
+the order of the fields is the order of the keys in the reference, in error messages and
+in ``Case.to_dict``.  Keys whose default is None are filled by a rule (:mod:`.rules`) or
+by the preset (:mod:`.presets`) when a case is loaded.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .keys import REQUIRED, Stage, below, choice, key, plain, section
+from .presets import PRESETS
+
+
+@dataclass(frozen=True)
+class Domain:
+    """The box that holds every particle. Its length sets the space dimension d."""
+    lower: tuple = key("vector", REQUIRED, "Lower corner of the computational box.", "m")
+    upper: tuple = key("vector", REQUIRED, "Upper corner of the computational box. Every "
+                       "particle (fluid, wall and dummy rows) must start inside; a particle "
+                       "that leaves it during the run is removed and counted in "
+                       "summary.json (particles_left_domain).", "m")
+
+
+@dataclass(frozen=True)
+class Particles:
+    """Resolution."""
+    l0: float = key("float+", REQUIRED, "Initial particle spacing l0.", "m")
+    jitter: float = key("float0+", 0.0, "Random displacement of the fluid particles at t = 0 "
+                        "(stress tests of perturbed lattices): uniform in [-jitter, jitter] "
+                        "along each axis; below 0.5.", "l0", check=below(0.5))
+    seed: int = key("int0+", 0, "Seed of the jitter's random numbers.")
+
+
+@dataclass(frozen=True)
+class Fluid:
+    """Blocks of fluid at rest at t = 0."""
+    lower: tuple = key("vector", REQUIRED, "Lower corner of a block of water.", "m")
+    upper: tuple = key("vector", REQUIRED, "Upper corner of the block. The block is filled "
+                       "from its lower corner with a square lattice of spacing l0 whose "
+                       "particles sit at cell centres (l0/2 inside each face): floor(L/l0) "
+                       "particles along a side of length L, so a side that is not a whole "
+                       "number of l0 is filled short of its upper face.", "m")
+
+
+@dataclass(frozen=True)
+class Wall:
+    """Walls. The coordinates are the physical wall surface; pmps places one row of wall
+    particles l0/2 behind it (so the first fluid row, l0/2 in front, is l0 away) and, for
+    the dummy wall model, rows of dummy particles behind that. A closed polyline is a
+    container (fluid inside) or, with the fluid on its outside, an obstacle; an obstacle
+    must be more than l0 across (more than (2 dummy_rows + 1) l0 with dummy rows), or its
+    rows would turn inside out (a case error)."""
+    type: str = key(choice("rectangle", "polyline"), REQUIRED,
+                    "rectangle: a box with the fluid inside; polyline: an open or closed "
+                    "chain of straight segments.")
+    lower: tuple | None = key("vector", None, "rectangle: lower corner of the wall surface.", "m")
+    upper: tuple | None = key("vector", None, "rectangle: upper corner of the wall surface.", "m")
+    open_top: bool = key("bool", False, "rectangle: leave the top side out (an open tank).")
+    points: tuple | None = key("points", None, "polyline: the vertices (at least two) of the "
+                               "wall surface.", "m")
+    fluid_side: str = key(choice("left", "right"), "left", "polyline: the side of the "
+                          "direction of travel on which the fluid lies.")
+    beta: float = key("fraction", 0.5, "single_layer walls: an active wall particle of this "
+                      "wall is a surface (P = 0) particle when n* < beta n0 (eq. 29).")
+
+
+@dataclass(frozen=True)
+class Physics:
+    """Physical constants."""
+    density: float = key("float+", 1000.0, "Fluid density rho.", "kg/m^3")
+    viscosity: float = key("float0+", 1.0e-6, "Kinematic viscosity nu; 0 skips the viscous "
+                           "term entirely.", "m^2/s")
+    gravity: tuple = key("vector", None, "Body force per unit mass; default -9.81 along the "
+                         "last axis.", "m/s^2")
+
+
+@dataclass(frozen=True)
+class Scheme:
+    """The numerical scheme and its safeguards (method.md sections 2-5, 8). A key whose
+    default names the presets takes it from scheme.preset when the file leaves it out."""
+    preset: str = key(choice(*PRESETS), "improved",
+                      "Where the keys left out take their values (the scheme keys below and "
+                      "time.courant): improved (the paper's scheme, section 'Schemes' of "
+                      "README) or original (Koshizuka & Oka 1996 with its safeguards).")
+    kernel: str = key(choice("mps", "wendland"), None,
+                      "Weight function: mps, w = re/r - 1 (Koshizuka & Oka), or wendland, "
+                      "w = (1 - r/re)^4 (1 + 4 r/re).")
+    re_n: float = key("float+", 2.1, "Radius for number density and gradient.", "l0")
+    re_lap: float = key("float+", None, "Radius for the Laplacian (PPE, viscosity).", "l0")
+    wall_model: str = key(Stage("wall_model"), None, "How walls enter the PPE.")
+    wall_surface: str = key(choice("density", "near_surface"), None,
+                            "single_layer: which active wall particles are surface (P = 0) "
+                            "particles: density, n* < walls[k].beta n0 (eq. 29); "
+                            "near_surface, the same only for wall particles with a "
+                            "free-surface fluid particle within re_n (a covered corner, "
+                            "whose n* is low because of the wall's shape, stays in the PPE).")
+    wall_pressure: str = key(choice("ppe", "extrapolated"), "ppe",
+                             "single_layer: pressure of the active, free wall particles used "
+                             "by the gradient and written out: ppe, their own PPE row's "
+                             "solution; extrapolated, the Shepard average over the fluid "
+                             "within re_n of P_j + rho g.(x_wall - x_j) (Adami et al. 2012), "
+                             "the wall rows staying in the PPE.")
+    dummy_rows: int = key("int0+", None, "Rows of dummy particles behind each wall row (dummy "
+                          "model); default ceil(re_lap) - 1, enough to fill re_lap.")
+    source: str = key(Stage("source"), None, "PPE source S of -lap P = (rho/dt^2) S / n0.")
+    relaxation: float = key("fraction", None, "Factor on the original and step sources (the "
+                            "Koshizuka group's sample code uses 0.2).")
+    alpha: float = key("float0+", 0.2, "step+relax: weight of the step term (n* - n^t).")
+    gamma: float = key("float0+", 0.05, "step+relax and mixed: weight of the pull of n^t "
+                       "back to n0.")
+    relax_smoothing: bool = key("bool", False, "step+relax, mixed and div+relax: the gamma "
+                                "term uses the Shepard average of n^t - n0 over the "
+                                "non-surface fluid neighbours within re_lap instead of the "
+                                "particle's own value (filters particle-scale disorder).")
+    compressibility: float = key("float0+", 0.0, "Artificial compressibility kappa; adds "
+                                 "kappa rho/dt^2 to the PPE diagonal (Khayyer & Gotoh 2009, "
+                                 "eq. 13, with c_s^2 = 1/(kappa rho)); 0 = off.", "1/Pa")
+    surface_rule: str = key(Stage("surface_rule"), None, "Free-surface rule for fluid "
+                            "particles.")
+    surface_beta: float = key("fraction", 0.97, "beta of the single and two_radius rules.")
+    surface_beta2: float = key("fraction", 0.85, "beta2 (on re_lap) of the two_radius rule.")
+    surface_divergence: float = key("float+", 1.5, "Threshold of the divergence rule (about "
+                                    "d inside the fluid).")
+    gradient: str = key(Stage("gradient"), None, "Pressure gradient.")
+    gradient_stabiliser: float = key("float0+", 0.25, "balanced gradient: weight of its eq. 12 "
+                                     "term, the repulsion that keeps close pairs apart.")
+    gradient_min_det: float = key("float0+", 0.85, "corrected gradient: below this det C_i "
+                                  "(1 on the perfect lattice) eq. 4 is used uncorrected, so "
+                                  "the truncated rows under the free surface keep eq. 4.")
+    regularisation: str = key(Stage("regularisation"), None, "Particle regularisation, a "
+                              "change of position after the correction.")
+    xsph_epsilon: float = key("float0+", 0.05, "epsilon of the xsph regularisation.")
+    shifting_coefficient: float = key("float0+", 0.01, "Coefficient of the shifting "
+                                      "regularisation (dimensionless).")
+    shifting_max: float = key("float0+", 0.0, "Largest shift of one particle in one step "
+                              "(longer shifts are scaled down); 0 = no cap.", "l0")
+    shifting_near_surface: bool = key("bool", True, "Shift the fluid particles within re_n "
+                                      "of a free-surface particle too (False: only those "
+                                      "with a full fluid neighbourhood move).")
+    clamp_negative: bool = key("bool", None, "Safeguard: set negative pressures to 0 before "
+                               "the gradient.")
+    collision: bool = key("bool", None, "Safeguard: collision model, pairs that approach each "
+                          "other and come closer than collision_distance during the step "
+                          "(swept from the step's start with the predicted velocities) "
+                          "exchange momentum.")
+    collision_distance: float = key("float+", 0.5, "Collision distance.", "l0")
+    restitution: float = key("float0+", 0.2, "Coefficient of restitution of the collision "
+                             "model.")
+    wall_reflection: bool = key("bool", True, "Safeguard (2D): a fluid particle whose path "
+                                "over a step crossed a wall surface from the fluid side is "
+                                "mirrored back through it and loses its velocity into the "
+                                "wall (summary.json 'wall_reflections' counts them; water "
+                                "spilling over a wall's free end is left alone).")
+
+
+@dataclass(frozen=True)
+class Time:
+    """Time control."""
+    end: float = key("float+", REQUIRED, "End time of the run.", "s")
+    courant: float = key("float+", None, "Courant number C: dt <= C l0 / max|u| (section "
+                         "'Schemes' of README).")
+    dt_max: float = key("float+", 1.0e-3, "Largest time step.", "s")
+    dt_min: float = key("float+", 1.0e-7, "Smallest time step; a run that needs less stops "
+                        "with an error (it is blowing up).", "s")
+    max_speed: float = key("float+", None, "Stop with an error when a fluid particle is "
+                           "faster than this; default 100 sqrt(g L), L the domain size.", "m/s")
+
+
+@dataclass(frozen=True)
+class Output:
+    """What is written into the run directory (see --out)."""
+    interval: float = key("float+", 0.1, "Time between frames written to state.h5; the final "
+                          "state is a frame too.", "s")
+    probe_interval: float = key("float0+", 0.0, "Time between rows of probes.csv; 0 writes a "
+                                "row every step.", "s")
+    progress: float = key("float0+", 5.0, "Wall-clock time between progress lines on rank 0; "
+                          "0 silences them.", "s")
+
+
+@dataclass(frozen=True)
+class Probe:
+    """Named points where pressure is recorded in probes.csv [Pa]."""
+    name: str = key("str", REQUIRED, "Column header in probes.csv.")
+    position: tuple = key("vector", REQUIRED, "Where the pressure is read.", "m")
+    radius: float = key("float+", None, "Averaging radius; default re_n. The probe reads the "
+                        "Shepard average sum_j W_j P_j / sum_j W_j over fluid and wall "
+                        "particles within the radius, W the Wendland weight, like a sensor "
+                        "of finite area.", "l0")
+
+
+@dataclass(frozen=True)
+class Monitor:
+    """Quantities written to probes.csv beside the probes, every probe row."""
+    name: str = key("str", REQUIRED, "Column header in probes.csv.")
+    type: str = key(choice("extent", "density", "kinetic_energy"), REQUIRED,
+                    "extent: the largest coordinate along `axis` of the fluid particles that "
+                    "lie within `band` l0 of `band_from` along `band_axis`, minus `origin` "
+                    "[m] (a surge front, a residual column height); density: the mean n*/n0 "
+                    "over interior (non-surface) fluid particles [-]; kinetic_energy: sum of "
+                    "rho l0^d |u|^2 / 2 over fluid particles [J, per metre of depth in 2D].")
+    axis: int = key("int0+", 0, "extent: the axis measured along.")
+    band_axis: int = key("int0+", None, "extent: the axis of the band (default: the last axis "
+                         "if `axis` is 0, else axis 0).")
+    band_from: float = key("float", 0.0, "extent: where the band starts along band_axis (a "
+                           "wall surface).", "m")
+    band: float = key("float+", 2.0, "extent: width of the band.", "l0")
+    origin: float = key("float", 0.0, "extent: the value is measured from this coordinate.",
+                        "m")
+    gap: float = key("float0+", 0.0, "extent: the longest empty stretch the walk from `origin` "
+                     "up through the band's particles may cross; when > 0, only particles so "
+                     "connected to `origin` count (a splash droplet above the column is not "
+                     "its top); 0: the largest coordinate in the band.", "l0")
+    particle_radius: bool = key("bool", False, "extent: add l0/2, the half-width a particle "
+                                "stands for, to the furthest particle centre.")
+    reference: str | None = key("str", None, "Reference data to plot against (a file of "
+                                "pmps/data, e.g. martin_moyce_1952_front_n2_2_table2.csv).")
+    scale: float | None = key("float+", None, "Length scale of the reference data; the "
+                              "column width a of a dam break.", "m")
+
+
+@dataclass(frozen=True)
+class Solver:
+    """The pressure Poisson solver (PETSc KSP)."""
+    prefix: str = key("str", "ppe_", "PETSc options prefix of the pressure solver.")
+    warm_start: bool = key("bool", False, "Start the KSP from each particle's pressure of the "
+                           "previous step instead of zero.")
+    reuse_preconditioner: int = key("int+", 1, "Solves that share one preconditioner: it is "
+                                    "rebuilt every k steps and whenever a particle changes "
+                                    "rank; 1 = rebuilt every step (fewer rebuilds trade PPE "
+                                    "iterations for setup time).")
+    options: dict = key("map", {}, "PETSc options (without the prefix and dash) used unless "
+                        "given on the command line, e.g. {ksp_rtol: 1.0e-10}. Defaults: "
+                        "ksp_type cg, ksp_rtol 1e-6; without a pc_type, bjacobi with ICC "
+                        "below 8000 rows and hypre BoomerAMG from there (README: PETSc "
+                        "options).")
+
+
+@dataclass(frozen=True)
+class Parallel:
+    """Domain decomposition over MPI ranks."""
+    axis: int = key("int0+", None, "Axis along which ranks own slabs; default: the longest "
+                    "axis of the domain across gravity (water settles into a layer under "
+                    "gravity, and cuts across the layer keep the halo thin); the longest "
+                    "axis when there is no gravity.")
+    rebalance_every: int = key("int0+", 50, "Steps between re-cutting the slabs so each rank "
+                               "holds the same number of particles; 0 = never.")
+
+
+@dataclass(frozen=True)
+class Case:
+    """A validated case: what a run is built from.  Vectors are tuples, every default and
+    preset value is filled in; ``to_dict`` gives it back as a case file."""
+    name: str = key("str", "case", "Name of the case, used in output and plots.")
+    domain: Domain = section(Domain)
+    particles: Particles = section(Particles)
+    fluid: tuple = section(Fluid, many=True)
+    walls: tuple = section(Wall, many=True)
+    physics: Physics = section(Physics)
+    scheme: Scheme = section(Scheme)
+    time: Time = section(Time)
+    output: Output = section(Output)
+    probes: tuple = section(Probe, many=True)
+    monitors: tuple = section(Monitor, many=True)
+    solver: Solver = section(Solver)
+    parallel: Parallel = section(Parallel)
+    source_file: str | None = field(default=None)
+
+    @property
+    def l0(self) -> float:
+        """The particle spacing, particles.l0 [m]."""
+        return self.particles.l0
+
+    @property
+    def dim(self) -> int:
+        """The space dimension d, the length of domain.lower."""
+        return len(self.domain.lower)
+
+    def to_dict(self) -> dict:
+        """The case as a case file, every key given (defaults and preset values filled
+        in): what a run writes to case.yaml and the HDF5 header; ``from_dict`` of it is
+        this case again, so a run directory's case.yaml runs as it is."""
+        return plain(self)
