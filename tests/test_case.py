@@ -311,3 +311,27 @@ def test_schema_reference_lists_every_key():
     for name in names:
         assert f"`{name}`" in text
 
+
+def test_a_registered_stage_is_a_case_choice():
+    """scheme.source takes its choices from the stage registry when a case is validated:
+    a class registered here is a valid choice and listed by the reference, until it is
+    unregistered."""
+    from pmps.stages import registry
+
+    raw = base()
+    raw["scheme"]["source"] = "toy"
+    with pytest.raises(CaseError, match=r"^scheme\.source: expected one of .*got 'toy'"):
+        from_dict(raw)
+
+    @registry.register("source", "toy")
+    class Toy:
+        doc = "a toy source registered by tests/test_case.py"
+
+    try:
+        assert from_dict(raw).scheme.source == "toy"
+        assert "toy: a toy source registered by tests/test_case.py" in C.reference()
+    finally:
+        registry.unregister("source", "toy")
+    with pytest.raises(CaseError, match=r"^scheme\.source: expected one of .*got 'toy'"):
+        from_dict(raw)
+    assert "toy:" not in C.reference()
