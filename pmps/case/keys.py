@@ -83,8 +83,8 @@ class Key:
 
     @property
     def text(self) -> str:
-        """The doc as the reference shows it: the unit after the first sentence's
-        subject, and a stage choice's registered names with their one-line docs."""
+        """The doc as the reference and error messages show it: the unit at the end of
+        its first sentence, and a stage choice's registered names with their docs."""
         doc = self.doc
         if self.unit:
             doc = _with_unit(doc, self.unit)
