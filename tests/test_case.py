@@ -298,12 +298,40 @@ def test_to_dict_is_a_case_file_of_the_same_case(path, preset):
     text = yaml.safe_dump(case.to_dict(), sort_keys=False)
     again = from_dict(yaml.safe_load(text))
     assert again.to_dict() == case.to_dict()
-    assert list(case.to_dict()) == list(C.SCHEMA)
+    assert list(case.to_dict()) == [name for name, _ in C.declared(C.Case)]
+    assert list(case.to_dict()) == ["name", "domain", "particles", "fluid", "walls", "physics",
+                                    "scheme", "time", "output", "probes", "monitors", "solver",
+                                    "parallel"]
 
 
 def test_schema_reference_lists_every_key():
     text = C.reference()
-    for name, spec in C.SCHEMA.items():
-        if isinstance(spec, C.Section):
-            for k in spec.keys:
-                assert f"`{name}.{k}`" in text
+    names = [name for name, _ in C.leaves(C.Case)]
+    assert "particles.l0" in names and "scheme.source" in names and "name" in names
+    for name in names:
+        assert f"`{name}`" in text
+
+
+def test_a_registered_stage_is_a_case_choice():
+    """scheme.source takes its choices from the stage registry when a case is validated:
+    a class registered here is a valid choice and listed by the reference, until it is
+    unregistered."""
+    from pmps.stages import registry
+
+    raw = base()
+    raw["scheme"]["source"] = "toy"
+    with pytest.raises(CaseError, match=r"^scheme\.source: expected one of .*got 'toy'"):
+        from_dict(raw)
+
+    @registry.register("source", "toy")
+    class Toy:
+        doc = "a toy source registered by tests/test_case.py"
+
+    try:
+        assert from_dict(raw).scheme.source == "toy"
+        assert "toy: a toy source registered by tests/test_case.py" in C.reference()
+    finally:
+        registry.unregister("source", "toy")
+    with pytest.raises(CaseError, match=r"^scheme\.source: expected one of .*got 'toy'"):
+        from_dict(raw)
+    assert "toy:" not in C.reference()
