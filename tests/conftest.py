@@ -33,3 +33,17 @@ def comm():
 def shared_tmp(tmp_path, comm):
     """A temporary directory that every rank sees (rank 0's tmp_path)."""
     return Path(comm.bcast(str(tmp_path), root=0))
+
+
+@pytest.fixture
+def x2():
+    """60 points of a jittered 2D lattice of spacing 0.01 m (the operator tests' twins)."""
+    from test_operators import jittered
+    return jittered((10, 6), seed=1)
+
+
+@pytest.fixture
+def x3():
+    """64 points of a jittered 3D lattice."""
+    from test_operators import jittered
+    return jittered((4, 4, 4), seed=2)

@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from pmps.monitors import WallLines
+from pmps.boundaries import shapes
+from pmps.boundaries.penetration import WallLines
+from pmps.boundaries.reflection import WallSurfaces
 from pmps import geometry
 from pmps.case import CaseError, from_dict, load
 from pmps.particles import DUMMY, FLUID, WALL
@@ -226,8 +228,8 @@ def test_sloped_polyline_wall_spacing():
     # nothing closer than 0.9 l0, dummies included, and no particle of any kind on the wet side
     d, _ = cKDTree(x).query(x, k=2)
     assert d[:, 1].min() > 0.9 * L0
-    line = geometry.wall_polyline(case.walls[0])
-    dist, _ = geometry.distance_to_segments(x[kind != FLUID], *line.segments())
+    line = shapes.wall_polyline(case.walls[0])
+    dist, _ = shapes.distance_to_segments(x[kind != FLUID], *line.segments())
     assert dist.min() >= 0.5 * L0 * (1 - 1e-9)
 
 
@@ -323,7 +325,7 @@ def test_distance_to_segments_matches_brute_force():
     a = rng.uniform(-1, 1, (4, 2))
     b = rng.uniform(-1, 1, (4, 2))
     x = rng.uniform(-1.5, 1.5, (300, 2))
-    d, k = geometry.distance_to_segments(x, a, b)
+    d, k = shapes.distance_to_segments(x, a, b)
     s = np.linspace(0.0, 1.0, 20001)
     pts = a[:, None, :] + s[None, :, None] * (b - a)[:, None, :]          # (4, 20001, 2)
     dd = np.linalg.norm(x[:, None, None, :] - pts[None], axis=-1).min(axis=2)  # (300, 4)
@@ -338,7 +340,7 @@ def test_reflect_puts_crossed_particles_back_and_leaves_the_rest():
     # open tank: left wall x = 0 (top y = 0.2), floor y = 0, right wall x = 0.2
     case = from_dict(tank([{"type": "rectangle", "lower": [0.0, 0.0], "upper": [0.2, 0.2],
                             "open_top": True}]))
-    walls = geometry.WallSurfaces(case)
+    walls = WallSurfaces(case)
     x0 = np.array([[0.10, 0.001],    # crosses the floor, ends 0.2 l0 behind it: put back
                    [0.10, 0.004],    # crosses it by 1.4 l0 in one step: put back too
                    [0.002, 0.199],   # over the left wall's free top end: spilling, left alone
@@ -374,7 +376,7 @@ def test_reflect_around_a_closed_obstacle():
     raw = tank([{"type": "rectangle", "lower": [0.0, 0.0], "upper": [0.2, 0.2],
                  "open_top": True}, block],
                fluid=[{"lower": [0.0, 0.0], "upper": [0.2, 0.06]}])
-    walls = geometry.WallSurfaces(from_dict(raw))
+    walls = WallSurfaces(from_dict(raw))
     x0 = np.array([[0.1, 0.124], [0.1, 0.121], [0.1, 0.1]])
     x = np.array([[0.1, 0.122], [0.1, 0.118], [0.1, 0.099]])   # stays out, goes in, inside
     u = np.array([[0.0, -1.0], [0.0, -1.0], [0.0, -1.0]])

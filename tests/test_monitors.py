@@ -1,6 +1,7 @@
 """Monitors and the figures computed from them, serially.
 
-pmps.monitors.monitor_values (the extent and density monitors) and WallLines (the
+pmps.monitors.monitor_values (the extent and density monitors) and
+pmps.boundaries.penetration.WallLines (the
 wall-penetration test) on hand-built particles, with a fake one-rank distributor that
 does the serial thing for the collective reductions; pmps.analysis.high_pass_rms on a
 synthetic signal and monitor_reference_error on a run directory written here, whose
@@ -17,7 +18,8 @@ import pytest
 from helpers import small_tank
 from pmps.analysis import high_pass_rms, monitor_reference_error
 from pmps.case import from_dict
-from pmps.monitors import WallLines, connected_extent, monitor_values
+from pmps.boundaries.penetration import WallLines
+from pmps.monitors import connected_extent, monitor_values
 from pmps.particles import FLUID, WALL, Particles
 from pmps.references import DATA
 

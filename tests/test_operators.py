@@ -63,25 +63,6 @@ def laplacian_np(x, f, nrows, re, kernel, coef):
     return coef * np.einsum("ij,ijb->ib", w, f[None, :, :] - f[:nrows, None, :])
 
 
-def ppe_dense_np(x, nrows, unknown, in_lap, re, kernel, coef, diag_extra):
-    """Dense A = -<lap> over the unknowns, indexed by the unknown numbers, and sum_j w_ij per row."""
-    _, r = pair_vectors(x)
-    nu = int(unknown.max()) + 1
-    A = np.zeros((nu, nu))
-    sums = {}
-    for i in range(nrows):
-        if unknown[i] < 0:
-            continue
-        w = w_np(r[i], re, kernel)
-        w[i] = 0.0
-        w[~in_lap] = 0.0
-        A[unknown[i], unknown[i]] = coef * w.sum() + diag_extra[i]
-        for j in np.flatnonzero((w > 0) & (unknown >= 0)):
-            A[unknown[i], unknown[j]] = -coef * w[j]
-        sums[i] = w.sum()
-    return A, sums
-
-
 def gradient_np(x, p, nrows, use, re, kernel, n0, rows):
     rij, r = pair_vectors(x)
     d = x.shape[1]
@@ -97,24 +78,6 @@ def gradient_np(x, p, nrows, use, re, kernel, n0, rows):
         s[nb] = (p[nb] - phat) * w[nb] / r[i, nb] ** 2
         g[i] = d / n0 * (s[:, None] * rij[i]).sum(axis=0)
     return g
-
-
-def collision_np(x, u, movable, nrows, dist, e, dt=0.0):
-    rij, r = pair_vectors(x)
-    du = np.zeros((nrows, x.shape[1]))
-    s = np.linspace(0.0, dt, 2001)                   # the step, sampled
-    for i in range(nrows):
-        if not movable[i]:
-            continue
-        for j in range(len(x)):
-            if j == i or r[i, j] == 0.0:
-                continue
-            n = rij[i, j] / r[i, j]
-            vn = (u[i] - u[j]) @ n
-            closest = np.linalg.norm(rij[i, j][None, :] - s[:, None] * (u[i] - u[j]), axis=1).min()
-            if vn > 0 and closest < dist:
-                du[i] -= (1 + e) * (0.5 if movable[j] else 1.0) * vn * n
-    return du
 
 
 def probe_np(x, p, use, point, radius):
@@ -150,16 +113,6 @@ def jittered(shape, seed, jitter=0.2, corner=(0.013, -0.027, 0.004)):
     g = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(shape))
     g = g + np.array(corner[:len(shape)])
     return g + rng.uniform(-jitter, jitter, g.shape) * L0
-
-
-@pytest.fixture
-def x2():
-    return jittered((10, 6), seed=1)              # 60 points in 2D
-
-
-@pytest.fixture
-def x3():
-    return jittered((4, 4, 4), seed=2)            # 64 points in 3D
 
 
 def perfect_lattice(dim, half, centre):
@@ -425,151 +378,6 @@ def test_laplacian_of_quadratic_3d(kernel):
 
 
 # ---------------------------------------------------------------------------
-# operators.ppe_rows
-# ---------------------------------------------------------------------------
-def ppe_setup(x, seed):
-    """unknown: a shuffled numbering of all points but one Dirichlet point (-1)."""
-    rng = np.random.default_rng(seed)
-    n = len(x)
-    fixed = 17
-    unknown = np.full(n, -1, dtype=np.int64)
-    free = np.flatnonzero(np.arange(n) != fixed)
-    unknown[free] = rng.permutation(len(free))
-    return unknown, fixed, rng
-
-
-def ppe_rows_at(x, ptr, idx, nrows, unknown, dirichlet, in_lap, re, kernel, coef, diag_extra,
-                dirichlet_diag):
-    """operators.ppe_rows with the pair weights at positions x (as the stepper has them)."""
-    _, _, w = operators.densities(x, ptr, idx, nrows, min(re, RE_N), re, kernel)
-    return operators.ppe_rows(w, ptr, idx, nrows, unknown, dirichlet, in_lap, coef, diag_extra,
-                              dirichlet_diag)
-
-
-def NO_DIRICHLET(n):
-    return np.zeros(n, dtype=np.bool_)
-
-
-def csr_to_dense(x, unknown, nrows, ptr, cols, vals):
-    nu = int(unknown.max()) + 1
-    A = np.zeros((nu, nu))
-    rows_i = np.flatnonzero(unknown[:nrows] >= 0)
-    assert len(ptr) == len(rows_i) + 1
-    for r, i in enumerate(rows_i):
-        c = cols[ptr[r]:ptr[r + 1]]
-        # strictly ascending: no column twice, and sorted as PETSc's zero-copy matrix needs
-        # (the unknown numbers here are a random permutation, so the lists are not)
-        assert (np.diff(c) > 0).all(), c
-        A[unknown[i], c] += vals[ptr[r]:ptr[r + 1]]
-    return A, rows_i
-
-
-@pytest.mark.parametrize("kernel", KERNELS)
-def test_ppe_rows_symmetric_and_dominant(x2, kernel):
-    unknown, fixed, rng = ppe_setup(x2, 4)
-    n = len(x2)
-    in_lap = np.ones(n, dtype=np.bool_)
-    _, n0_lap, lam = kernels.lattice_constants(2, L0, RE_N, RE_LAP, kernel)
-    coef = 4.0 / (lam * n0_lap)
-    diag_extra = rng.uniform(0.0, 10.0, n)
-    ptr, idx = nlist(x2, n, RE_LAP)
-    ptr_a, cols, vals, diag_w = ppe_rows_at(x2, ptr, idx, n, unknown, NO_DIRICHLET(n),
-                                                   in_lap, RE_LAP, kernel, coef, diag_extra, 1.0)
-    A, rows_i = csr_to_dense(x2, unknown, n, ptr_a, cols, vals)
-    want, sums = ppe_dense_np(x2, n, unknown, in_lap, RE_LAP, kernel, coef, diag_extra)
-    scale = np.abs(want).max()
-    np.testing.assert_allclose(A, want, rtol=1e-12, atol=1e-13 * scale)
-    # the global columns are the unknown numbers of i and of its unknown neighbours
-    for r, i in enumerate(rows_i):
-        expect = {int(unknown[i])} | {int(unknown[j]) for j in neighbours_np(x2, n, RE_LAP)[i]
-                                      if unknown[j] >= 0}
-        assert set(cols[ptr_a[r]:ptr_a[r + 1]].tolist()) == expect
-    # diag = coef sum_j w_ij + diag_extra; diag_w = sum_j w_ij
-    np.testing.assert_allclose(diag_w, [sums[i] for i in rows_i], rtol=1e-12)
-    np.testing.assert_allclose(np.diag(A)[unknown[rows_i]], coef * diag_w + diag_extra[rows_i],
-                               rtol=1e-12)
-    # symmetric, diagonally dominant; rows next to the Dirichlet point strictly
-    np.testing.assert_allclose(A, A.T, rtol=0, atol=1e-13 * scale)
-    rowsum = A.sum(axis=1)
-    assert (rowsum >= -1e-12 * scale).all()
-    _, r = pair_vectors(x2)
-    near = [unknown[i] for i in range(n) if i != fixed and r[i, fixed] < RE_LAP]
-    extra = {unknown[i]: diag_extra[i] for i in range(n) if i != fixed}
-    for u in near:
-        assert rowsum[u] > extra[u] + 1e-9 * scale
-    # with a Dirichlet point in a connected cloud the matrix is positive definite
-    assert np.linalg.eigvalsh(A).min() > 0
-
-
-@pytest.mark.parametrize("kernel", KERNELS)
-def test_ppe_rows_ghosts_dummies_and_fixed(x2, kernel):
-    # rows 0..44 owned, 45..59 ghosts (with their own unknown numbers); some points are
-    # dummies (not in the Laplacian, unknown -1), some surface (in it, unknown -1)
-    n, nrows = len(x2), 45
-    rng = np.random.default_rng(5)
-    in_lap = rng.random(n) > 0.2
-    fixed = (rng.random(n) < 0.15) | ~in_lap
-    unknown = np.full(n, -1, dtype=np.int64)
-    unknown[~fixed] = rng.permutation(int((~fixed).sum()))
-    diag_extra = np.zeros(n)
-    ptr, idx = nlist(x2, nrows, RE_LAP)
-    ptr_a, cols, vals, diag_w = ppe_rows_at(x2, ptr, idx, nrows, unknown,
-                                                   NO_DIRICHLET(n), in_lap, RE_LAP, kernel,
-                                                   2.0e3, diag_extra, 1.0)
-    A, rows_i = csr_to_dense(x2, unknown, nrows, ptr_a, cols, vals)
-    want, sums = ppe_dense_np(x2, nrows, unknown, in_lap, RE_LAP, kernel, 2.0e3, diag_extra)
-    np.testing.assert_allclose(A, want, rtol=1e-12, atol=1e-13 * np.abs(want).max())
-    np.testing.assert_allclose(diag_w, [sums[i] for i in rows_i], rtol=1e-12)
-    assert ptr_a.dtype == np.int32 and cols.dtype == np.int32
-    assert len(cols) == ptr_a[-1] == len(vals)
-    # every column is an unknown number (never a local index of a fixed/dummy point)
-    assert set(cols.tolist()) <= set(unknown[unknown >= 0].tolist())
-
-
-def test_ppe_rows_isolated_row():
-    # a particle with no neighbour: one entry, diagonal diag_extra only, diag_w = 0
-    x = np.array([[0.0, 0.0], [1.0, 1.0]])
-    unknown = np.array([0, 1])
-    ptr, idx = nlist(x, 2, RE_LAP)
-    p, c, v, dw = ppe_rows_at(x, ptr, idx, 2, unknown, NO_DIRICHLET(2),
-                                     np.ones(2, np.bool_), RE_LAP, 0, 5.0, np.array([3.0, 4.0]), 1.0)
-    assert p.tolist() == [0, 1, 2] and c.tolist() == [0, 1]
-    assert v.tolist() == [3.0, 4.0] and dw.tolist() == [0.0, 0.0]
-
-
-@pytest.mark.parametrize("kernel", KERNELS)
-def test_ppe_rows_dirichlet_rows_equal_fixed_unknowns(x2, kernel):
-    # Dirichlet rows (identity times dirichlet_diag) keep one row per particle; on the
-    # free rows the system equals the one with those particles left out (unknown -1)
-    n, nrows = len(x2), 50
-    rng = np.random.default_rng(6)
-    in_lap = np.ones(n, dtype=np.bool_)
-    dirichlet = rng.random(n) < 0.2
-    unknown = rng.permutation(n).astype(np.int64)
-    diag_extra = rng.uniform(0.0, 5.0, n)
-    ptr, idx = nlist(x2, nrows, RE_LAP)
-    pa, ca, va, dwa = ppe_rows_at(x2, ptr, idx, nrows, unknown, dirichlet, in_lap,
-                                         RE_LAP, kernel, 2.0e3, diag_extra, 7.5)
-    A, rows_i = csr_to_dense(x2, unknown, nrows, pa, ca, va)
-    free = np.full(n, -1, dtype=np.int64)
-    free[~dirichlet] = unknown[~dirichlet]
-    pb, cb, vb, dwb = ppe_rows_at(x2, ptr, idx, nrows, free, NO_DIRICHLET(n), in_lap,
-                                         RE_LAP, kernel, 2.0e3, diag_extra, 7.5)
-    B = np.zeros_like(A)
-    rows_b = np.flatnonzero(free[:nrows] >= 0)
-    for r, i in enumerate(rows_b):
-        B[free[i], cb[pb[r]:pb[r + 1]]] += vb[pb[r]:pb[r + 1]]
-    np.testing.assert_array_equal(A[np.ix_(free[rows_b], free[rows_b])],
-                                  B[np.ix_(free[rows_b], free[rows_b])])
-    for r, i in enumerate(rows_i):
-        if dirichlet[i]:
-            assert ca[pa[r]:pa[r + 1]].tolist() == [unknown[i]] and va[pa[r]] == 7.5
-            assert dwa[r] == 0.0
-        else:     # no free row couples to a Dirichlet column
-            assert not set(ca[pa[r]:pa[r + 1]].tolist()) & set(unknown[dirichlet].tolist())
-
-
-# ---------------------------------------------------------------------------
 # operators.gradient_original
 # ---------------------------------------------------------------------------
 @pytest.mark.parametrize("kernel", KERNELS)
@@ -627,69 +435,6 @@ def test_gradient_3d(x3, kernel):
     ptr, idx = nlist(x, len(x), RE_N)
     g = operators.gradient_original(x, 5.0 + x @ b, ptr, idx, len(x), ones, RE_N, kernel, n0, ones)
     np.testing.assert_allclose(g[c] / b, [1.0, 1.0, 1.0], rtol=1e-9)
-
-
-# ---------------------------------------------------------------------------
-# operators.collision_impulse
-# ---------------------------------------------------------------------------
-@pytest.mark.parametrize("kernel", KERNELS)   # the collision model has no kernel: both runs are
-@pytest.mark.parametrize("dt", [0.0, 5e-3])
-def test_collision_matches_twin(x2, kernel, dt):  # a second random draw (seed from the kernel id)
-    rng = np.random.default_rng(7 + kernel)
-    x = np.vstack([x2, x2[5:6]])                # one coincident pair (r = 0 is skipped)
-    n, nrows = len(x), 50
-    u = rng.normal(size=(n, 2))
-    movable = rng.random(n) > 0.25
-    dist = 0.5 * L0 if dt else 1.0 * L0          # swept: 5e-3 s at ~1.4 m/s relative is ~0.7 l0
-    ptr, idx = nlist(x, nrows, RE_N)
-    du = operators.collision_impulse(x, u, movable, ptr, idx, nrows, dist, 0.2, dt)
-    want = collision_np(x, u, movable, nrows, dist, 0.2, dt)
-    np.testing.assert_allclose(du, want, rtol=1e-12, atol=1e-14)
-    assert (np.abs(want).sum(axis=1) > 0).sum() >= 5    # enough colliding rows to mean something
-    assert (du[~movable[:nrows]] == 0).all()
-    if dt:   # the sweep finds pairs the pointwise model at either end of the step misses
-        at_start = collision_np(x, u, movable, nrows, dist, 0.2)
-        at_end = collision_np(x + dt * u, u, movable, nrows, dist, 0.2)
-        hit = lambda d: np.abs(d).sum(axis=1) > 0
-        assert (hit(want) & ~hit(at_start) & ~hit(at_end)).any()
-
-
-def test_collision_sweep_stops_a_pass_through():
-    # two particles 0.67 l0 apart closing at 1.1 l0 per step: at the end of the step they
-    # have passed each other (separating, 0.43 l0 apart: the pointwise model sees nothing);
-    # the swept model collides them at the start of the step
-    x = np.array([[0.0, 0.0], [0.0, 0.67 * L0]])
-    u = np.array([[0.0, 0.55 * L0], [0.0, -0.55 * L0]])    # m/s, so 1.1 l0 in dt = 1 s
-    ptr, idx = nlist(x, 2, RE_N)
-    movable = np.ones(2, bool)
-    assert (operators.collision_impulse(x + u, u, movable, ptr, idx, 2, 0.5 * L0, 0.2, 0.0) == 0).all()
-    du = operators.collision_impulse(x, u, movable, ptr, idx, 2, 0.5 * L0, 0.2, 1.0)
-    un = u + du
-    assert un[0, 1] - un[1, 1] == pytest.approx(-0.2 * 1.1 * L0)   # relative velocity * -e
-    assert un.sum(axis=0) == pytest.approx([0.0, 0.0], abs=1e-15)    # momentum kept
-    # a pair that stays apart over the step is left alone
-    du = operators.collision_impulse(x, 0.1 * u, movable, ptr, idx, 2, 0.5 * L0, 0.2, 1.0)
-    assert (du == 0).all()
-
-
-@pytest.mark.parametrize("e", [0.0, 0.2, 1.0])
-def test_collision_two_particles_and_wall(e):
-    # two equal particles closing head-on at 2 m/s: relative velocity reversed times e,
-    # momentum kept.  A particle hitting an immovable wall particle: normal velocity -> -e v.
-    x = np.array([[0.0, 0.0], [0.004, 0.0], [0.1, 0.0], [0.1, -0.004]])
-    u = np.array([[1.0, 0.5], [-1.0, 0.5], [0.3, -1.0], [0.0, 0.0]])
-    movable = np.array([True, True, True, False])
-    ptr, idx = nlist(x, 4, RE_N)
-    du = operators.collision_impulse(x, u, movable, ptr, idx, 4, 0.5 * L0, e, 0.0)
-    un = u + du
-    assert un[1, 0] - un[0, 0] == pytest.approx(e * 2.0)
-    assert un[0, 0] + un[1, 0] == pytest.approx(0.0, abs=1e-15)
-    assert un[0, 1] == un[1, 1] == 0.5                  # tangential part untouched
-    assert un[2, 1] == pytest.approx(e * 1.0) and un[2, 0] == 0.3
-    assert (du[3] == 0).all()
-    # separating particles do not collide
-    du = operators.collision_impulse(x, -u, movable, ptr, idx, 4, 0.5 * L0, e, 0.0)
-    assert (du == 0).all()
 
 
 # ---------------------------------------------------------------------------
@@ -800,31 +545,3 @@ def test_shepard_average_matches_twin(x2, kernel):
             sw, swf = sw + w0, swf + w0 * f[i]
         want = swf / sw if sw > 0 else f[i]
         assert out[i] == pytest.approx(want, rel=1e-12, abs=1e-14)
-
-
-@pytest.mark.parametrize("kernel", KERNELS)
-def test_wall_extrapolation_matches_twin_and_is_exact_for_hydrostatics(x2, kernel):
-    # Adami et al. (2012): P_w = sum_f (P_f + rho g.(x_w - x_f)) w / sum_f w over the fluid
-    rng = np.random.default_rng(13)
-    n = len(x2)
-    fluid = rng.random(n) > 0.3
-    rows = ~fluid
-    g = np.array([0.0, -9.81])
-    ptr, idx = nlist(x2, n, RE_LAP)
-    p = rng.uniform(0.0, 1000.0, n)
-    out = operators.wall_extrapolation(x2, p, ptr, idx, n, rows, fluid, RE_N, kernel, 1000.0, g)
-    _, r = pair_vectors(x2)
-    for i in range(n):
-        nb = fluid & (r[i] < RE_N) & (np.arange(n) != i)
-        w = w_np(r[i], RE_N, kernel) * nb
-        if not rows[i] or w.sum() == 0:
-            assert out[i] == p[i]
-            continue
-        want = (w * (p + 1000.0 * (x2[i] - x2) @ g)).sum() / w.sum()
-        assert out[i] == pytest.approx(want, rel=1e-12)
-    # a hydrostatic fluid field is carried to the wall rows exactly
-    ph = 1000.0 * 9.81 * (0.3 - x2[:, 1])
-    out = operators.wall_extrapolation(x2, np.where(fluid, ph, 0.0), ptr, idx, n, rows, fluid,
-                                       RE_N, kernel, 1000.0, g)
-    has = np.array([(fluid & (r[i] < RE_N) & (np.arange(n) != i)).any() for i in range(n)])
-    np.testing.assert_allclose(out[rows & has], ph[rows & has], rtol=1e-12)

@@ -6,7 +6,7 @@ from pmps.case import from_dict
 from pmps.integrator import Stepper
 from pmps.parallel import Distributor
 from pmps.ppe import PressureSolver, SolverError
-from pmps.run import initial_particles
+from pmps.initial import initial_particles
 
 from helpers import small_tank
 
@@ -14,9 +14,7 @@ from helpers import small_tank
 def _stepper(raw, comm):
     case = from_dict(raw)
     dist = Distributor(comm, axis=case.parallel.axis)
-    solver = PressureSolver(comm, case.solver.prefix, case.solver.options,
-                            case.solver.reuse_preconditioner)
-    return Stepper(case, dist, solver, initial_particles(case, dist))
+    return Stepper(case, dist, initial_particles(case, dist))
 
 
 def test_amg_iterations_nearly_flat_when_l0_halves(comm):
@@ -67,7 +65,7 @@ def test_default_preconditioner_follows_the_size(comm, width, want):
     st.step()
     rows = st.dist.sum(int((st.parts.kind != 2).sum()))
     assert (rows < SMALL_SYSTEM) == (want == "bjacobi"), rows
-    assert st.solver.ksp.getPC().getType() == want
+    assert st.pressure.solver.ksp.getPC().getType() == want
 
 
 def test_reused_preconditioner_gives_the_same_pressure(comm):
@@ -80,7 +78,7 @@ def test_reused_preconditioner_gives_the_same_pressure(comm):
         st = _stepper(raw, comm)
         for _ in range(6):
             st.step()
-        runs[k] = (st.parts.gid.copy(), st.parts.p.copy(), st.solver.setups)
+        runs[k] = (st.parts.gid.copy(), st.parts.p.copy(), st.pressure.solver.setups)
     assert runs[1][2] == 6 and runs[4][2] == 2
     assert (runs[1][0] == runs[4][0]).all()
     scale = np.abs(runs[1][1]).max()

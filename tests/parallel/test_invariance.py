@@ -1,9 +1,10 @@
 """Rank-count invariance: the same case on 1, 2 and 3 ranks gives the same particles.
 
 Run as ``mpirun -n 2 python -m pytest -m mpi tests/parallel`` (and -n 3 --oversubscribe);
-at one rank they still run, comparing the solver with itself.  Rank 0 also runs the
-case alone on MPI.COMM_SELF as the one-rank reference; results are compared by global
-particle id.  Every rank asserts the same broadcast verdict, so a failure never hangs.
+at one rank they skip themselves (they would compare a run with itself).  Rank 0 also
+runs the case alone on MPI.COMM_SELF as the one-rank reference; results are compared by
+global particle id.  Every rank asserts the same broadcast verdict, so a failure never
+hangs.
 
 Tolerances: positions before the pressure solve agree to round-off; pressures agree to
 the KSP tolerance (here rtol 1e-12), so after 20 steps we ask positions to 1e-9 m and
@@ -14,10 +15,9 @@ import pytest
 from mpi4py import MPI
 
 from pmps.case import from_dict
+from pmps.initial import initial_particles
 from pmps.integrator import Stepper
 from pmps.parallel import Distributor
-from pmps.ppe import PressureSolver
-from pmps.run import initial_particles
 
 from helpers import small_tank
 
@@ -25,15 +25,29 @@ pytestmark = pytest.mark.mpi
 STEPS = 20
 
 
-def make(case, comm, keep=False):
+@pytest.fixture(scope="module", autouse=True)
+def several_ranks(comm):
+    if comm.size == 1:
+        pytest.skip("compares a run on several ranks with one rank")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def tight_balance_solve():
+    """The balanced gradient's own solve (options -bal_*) to the same tight tolerance."""
+    from petsc4py import PETSc
+    opts = PETSc.Options()
+    before = opts.getString("bal_ksp_rtol") if opts.hasName("bal_ksp_rtol") else None
+    opts.setValue("bal_ksp_rtol", 1e-12)
+    yield
+    if before is None:
+        opts.delValue("bal_ksp_rtol")
+    else:
+        opts.setValue("bal_ksp_rtol", before)
+
+
+def make(case, comm):
     dist = Distributor(comm, axis=case.parallel.axis)
-    parts = initial_particles(case, dist)
-    balance = (PressureSolver(comm, "invbal_", {"ksp_rtol": 1e-12})
-               if case.scheme.gradient == "balanced" else None)
-    st = Stepper(case, dist, PressureSolver(comm, case.solver.prefix, case.solver.options), parts,
-                 balance)
-    st.keep_system = keep
-    return st
+    return Stepper(case, dist, initial_particles(case, dist))
 
 
 def gathered(st, comm):
@@ -49,9 +63,10 @@ def gathered(st, comm):
 
 def system_by_gid(st, comm):
     """The last PPE as {(row gid, col gid): value} and {row gid: rhs}, on rank 0."""
-    s = st.last_system
-    allrows = comm.gather(s["rows_gid"], root=0)
-    local = (s["rows_gid"], s["ptr"], s["cols"], s["vals"], s["rhs"])
+    s = st.state.system
+    rows_gid = st.state.parts.gid[s.rows]
+    allrows = comm.gather(rows_gid, root=0)
+    local = (rows_gid, s.ptr, s.cols, s.vals, s.rhs)
     parts = comm.gather(local, root=0)
     if comm.rank != 0:
         return None
@@ -116,12 +131,12 @@ def test_rank_invariance_after_20_steps(which, case, balanced_case, comm):
 
 
 def test_ppe_matrix_matches_one_rank(case, comm):
-    st = make(case, comm, keep=True)
+    st = make(case, comm)
     st.step()
     mine = system_by_gid(st, comm)
     ok, msg = True, ""
     if comm.rank == 0:
-        ref = make(case, MPI.COMM_SELF, keep=True)
+        ref = make(case, MPI.COMM_SELF)
         ref.step()
         A1, b1 = system_by_gid(ref, MPI.COMM_SELF)
         A, b = mine
