@@ -44,18 +44,29 @@ SMALL_SYSTEM = 8000
 
 
 def init_petsc(argv):
-    """Initialise petsc4py with the PETSc options of the command line (call once, first).
-
-    Debian's petsc4py finds PETSc only through PETSC_DIR unless petsc-dev is installed:
-    when it is not set, the system's real-scalar PETSc is used."""
-    import glob
-    import os
-    if "PETSC_DIR" not in os.environ:
-        found = sorted(glob.glob("/usr/lib/petscdir/petsc*/*-real"))
-        if found:
-            os.environ["PETSC_DIR"] = found[-1]
+    """Initialise petsc4py with the PETSc options of the command line (call once, first)."""
+    _find_petsc4py()
     import petsc4py
     petsc4py.init([sys.argv[0]] + list(argv))
+
+
+def _find_petsc4py():
+    """Debian's petsc4py lives under $PETSC_DIR (its .pth file adds it to sys.path at start
+    only when PETSC_DIR is set or petsc-dev is installed): without PETSC_DIR, use the
+    system's real-scalar PETSc, so the venv's python runs pmps without launch/env.sh."""
+    import glob
+    import importlib.util
+    import os
+    if importlib.util.find_spec("petsc4py") is not None:
+        return
+    if "PETSC_DIR" not in os.environ:
+        found = sorted(glob.glob("/usr/lib/petscdir/petsc*/*-real"))
+        if not found:
+            return
+        os.environ["PETSC_DIR"] = found[-1]
+    path = os.path.join(os.environ["PETSC_DIR"], "lib", "python3", "dist-packages")
+    if os.path.isdir(path) and path not in sys.path:
+        sys.path.append(path)
 
 
 class SolverError(RuntimeError):

@@ -97,3 +97,35 @@ def test_restart_refuses_a_directory_it_cannot_go_on_from(tmp_path):
     assert r.returncode == 2 and "probes.csv has the columns" in r.stderr
     # nothing was touched: the run still goes on
     assert _pmps(DAM, "--out", a, "--restart", "--set", "time.end=0.03", *SHORT).returncode == 0
+
+
+def test_a_frame_is_matched_to_the_case_by_position_not_by_id():
+    """The restart check: ids are labels (particles may be born and removed before the
+    frame), so the fixed particles are matched to the case's by position; their wall index
+    comes from the case."""
+    import pytest
+    from pmps import geometry
+    from pmps.case import from_dict
+    from pmps.initial import RestartError, frame_walls
+    from pmps.particles import FLUID
+    from helpers import small_tank
+    case = from_dict(small_tank())
+    x, kind, wall = geometry.generate(case)
+    rng = np.random.default_rng(5)
+    order = rng.permutation(len(x))
+    order = order[order != int(np.flatnonzero(kind == FLUID)[7])]     # one fluid particle gone
+    frame = {"position": x[order], "kind": kind[order], "id": 1000 + 3 * order}
+    assert np.array_equal(frame_walls(case, frame, x, kind, wall), wall[order])
+    shifted = dict(frame, position=frame["position"] + np.where(kind[order] != FLUID, 1e-6, 0)[:, None])
+    with pytest.raises(RestartError, match="not where this case puts them"):
+        frame_walls(case, shifted, x, kind, wall)
+    solid = np.flatnonzero(kind[order] != FLUID)
+    fewer = {k: v[np.arange(len(order)) != solid[0]] for k, v in frame.items()}
+    with pytest.raises(RestartError, match="not where this case puts them"):
+        frame_walls(case, fewer, x, kind, wall)
+    twice = dict(frame, id=np.zeros(len(order), np.int64))
+    with pytest.raises(RestartError, match="not unique"):
+        frame_walls(case, twice, x, kind, wall)
+    flat = dict(frame, position=np.zeros((len(order), 3)))
+    with pytest.raises(RestartError, match="3-dimensional"):
+        frame_walls(case, flat, x, kind, wall)

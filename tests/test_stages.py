@@ -1,0 +1,86 @@
+"""The step as stages: a variant is one class registered from anywhere (here, this test
+module), a case builds only the stages it uses, and the timers charge nested phases once."""
+import numpy as np
+import pytest
+
+from pmps.case import from_dict
+from pmps.initial import initial_particles
+from pmps.integrator import Stepper
+from pmps.parallel import Distributor
+from pmps.stages import registry
+from pmps.stages.sources import Original
+from pmps.timers import Timers
+
+from helpers import small_tank
+
+
+def stepper(comm, steps=0, **scheme):
+    case = from_dict(small_tank(**scheme))
+    dist = Distributor(comm, axis=case.parallel.axis)
+    st = Stepper(case, dist, initial_particles(case, dist))
+    for _ in range(steps):
+        st.step()
+    return st
+
+
+@pytest.fixture
+def toy_source():
+    """scheme.source: toy, defined here: the original source (eq. 11) written out."""
+    @registry.register("source", "toy")
+    class Toy:
+        doc = "the original source, registered by a test"
+
+        def __init__(self, setup):
+            self.relaxation, self.c = setup.scheme.relaxation, setup.c
+
+        def __call__(self, st):
+            c = self.c
+            return self.relaxation * (c.rho / st.dt ** 2 / c.n0) * (st.n_star - c.n0)
+    yield Toy
+    registry.unregister("source", "toy")
+
+
+def test_a_source_registered_by_a_test_runs_the_step(comm, toy_source):
+    a = stepper(comm, 5, source="toy")
+    b = stepper(comm, 5, source="original")
+    assert isinstance(a.source, toy_source) and isinstance(b.source, Original)
+    assert np.array_equal(a.parts.gid, b.parts.gid)
+    assert np.array_equal(a.parts.x, b.parts.x) and np.array_equal(a.parts.p, b.parts.p)
+    assert a.parts.p.max() > 0
+
+
+def test_a_case_builds_only_the_stages_it_uses(comm):
+    lean = stepper(comm, 1, preset="improved", regularisation="none", source="original",
+                   relaxation=0.2)
+    assert lean.regularisation is None and lean.collision is None
+    assert lean.needs == set() and lean.state.n_start is None     # no n^t computed
+    full = stepper(comm, 1, preset="original", regularisation="xsph", source="step+relax")
+    assert full.regularisation is not None and full.collision is not None
+    assert full.needs == {"n_start"} and full.state.n_start is not None
+    assert stepper(comm, 0, preset="improved", xsph_epsilon=0.0,
+                   regularisation="xsph").regularisation is None
+    viscous = stepper(comm, 0)
+    raw = small_tank()
+    raw["physics"] = {"viscosity": 0.0}
+    case = from_dict(raw)
+    dist = Distributor(comm, axis=case.parallel.axis)
+    inviscid = Stepper(case, dist, initial_particles(case, dist))
+    assert viscous.prediction.viscous and not inviscid.prediction.viscous
+
+
+def test_retired_gradients_are_refused():
+    from pmps.case import CaseError
+    for name in ("cmps", "symmetric"):
+        with pytest.raises(CaseError, match="scheme.gradient: expected one of original, "
+                                            "corrected, balanced"):
+            from_dict(small_tank(gradient=name))
+
+
+def test_nested_phases_are_charged_once(monkeypatch):
+    clock = iter([0.0, 2.0, 5.0, 6.0])          # enter outer, enter inner, leave both
+    monkeypatch.setattr("pmps.timers.time.perf_counter", lambda: next(clock))
+    t = Timers()
+    with t.phase("outer"):
+        with t.phase("inner"):
+            pass
+    assert dict(t.total) == {"outer": 3.0, "inner": 3.0}
