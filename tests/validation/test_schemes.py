@@ -1,7 +1,9 @@
-"""Original against improved scheme, measured in the same test run (issues 2 and 3).
+"""Validation: the original against the improved scheme, measured in the same test run.
 
-Each test runs both schemes on the ranks it has (1 in the serial pass, 2 under
-``mpirun -n 2``; skipped at 3 ranks to keep CI short) and prints the figures.
+The long physics checks (launch/test --all; not in the fast suite).  Each test runs both
+schemes on the ranks it has (1 in the serial pass, 2 under ``mpirun -n 2``; skipped at 3
+ranks) and prints the figures.  Sizes, depths and probe positions come from the case
+files.
 
 Hydrostatic tank (cases/hydrostatic.yaml, l0 = 10 mm, 2 s), relative to rho g H:
 probe A's mean and standard deviation over t in [0.5, 2] s, and the RMS deviation of
@@ -28,8 +30,7 @@ from pmps.run import Run
 
 from helpers import ROOT
 
-pytestmark = [pytest.mark.mpi, pytest.mark.slow]
-RHO_G = 1000 * 9.81
+pytestmark = [pytest.mark.mpi, pytest.mark.validation]
 
 
 def _run(comm, tmp, case_file, preset, overrides=()):
@@ -38,6 +39,24 @@ def _run(comm, tmp, case_file, preset, overrides=()):
     out = tmp / f"{case.name}_{preset}"
     Run(case, str(out), Distributor(comm, axis=case.parallel.axis), quiet=True).run()
     return out
+
+
+def _numbers(case_file):
+    """What the figures need from a case file: rho g [Pa/m], the water's depth H [m] (its
+    block's height), l0, the tank's length (its first wall), the probes by name, the
+    monitors' length scale a (a dam break's column width)."""
+    case = load(ROOT / "cases" / case_file)
+    (block,) = case.fluid
+    wall = case.walls[0]
+    scale = [m.scale for m in case.monitors if m.scale]
+    return dict(rho_g=case.physics.density * -case.physics.gravity[-1],
+                depth=block.upper[-1] - block.lower[-1], l0=case.l0,
+                length=wall.upper[0] - wall.lower[0],
+                probes={p.name: p.position for p in case.probes},
+                a=scale[0] if scale else None)
+
+
+TANK, DAM = _numbers("hydrostatic.yaml"), _numbers("dam_break.yaml")
 
 
 def _summary(out):
@@ -72,7 +91,7 @@ def hydrostatic(comm, tmp_path_factory):
     outs = {p: _run(comm, tmp, "hydrostatic.yaml", p) for p in ("original", "improved")}
 
     def figures():
-        f = {p: dict(hydrostatic_figures(o, depth=0.3),
+        f = {p: dict(hydrostatic_figures(o, depth=TANK["depth"]),
                      penetration=_summary(o)["wall_penetration"]["max_count"])
              for p, o in outs.items()}
         print(f"\nhydrostatic tank, l0 = 10 mm, {comm.size} rank(s), figures / rho g H:")
@@ -138,6 +157,8 @@ def dam_break(comm, tmp_path_factory):
     outs = {p: _run(comm, tmp, "dam_break.yaml", p, [f"time.end={end}"])
             for p, end in (("original", 1.0), ("improved", 2.5))}
 
+    rho_g_2a = DAM["rho_g"] * DAM["depth"]         # the column is 2a high
+
     def figures():
         f = {}
         for p, o in outs.items():
@@ -147,8 +168,8 @@ def dam_break(comm, tmp_path_factory):
             dens = pr["density"][1:]
             surge = pr["time"] <= 0.8
             f[p] = dict(front=monitor_reference_error(o, case, "front", z_max=3.9),
-                        b_noise=high_pass_rms(pr["time"][surge], pr["B"][surge], 0.02) / (RHO_G * 0.292),
-                        b_noise_all=high_pass_rms(pr["time"], pr["B"], 0.02) / (RHO_G * 0.292),
+                        b_noise=high_pass_rms(pr["time"][surge], pr["B"][surge], 0.02) / rho_g_2a,
+                        b_noise_all=high_pass_rms(pr["time"], pr["B"], 0.02) / rho_g_2a,
                         density_min=float(np.nanmin(dens)), density_max=float(np.nanmax(dens)),
                         penetration=s["wall_penetration"]["max_count"],
                         fluid=(s["particles_initial"]["fluid"], s["particles_final"]["fluid"]),
@@ -158,10 +179,10 @@ def dam_break(comm, tmp_path_factory):
         # 0.09 m within 0.5 s), so average over one period of the tank's fundamental mode,
         # T = 2 L / sqrt(g h), h = fluid area / L, ending at 2.5 s
         fluid = f["improved"]["fluid"][1]
-        depth = fluid * 0.008 ** 2 / 0.584
-        period = 2 * 0.584 / np.sqrt(9.81 * depth)
-        f["improved"]["floor"] = floor_pressure_ratio(outs["improved"], "B", 0.073, 0.008,
-                                                      (2.5 - period, 2.5)) + (period,)
+        depth = fluid * DAM["l0"] ** 2 / DAM["length"]
+        period = 2 * DAM["length"] / np.sqrt(9.81 * depth)
+        f["improved"]["floor"] = floor_pressure_ratio(outs["improved"], "B", DAM["probes"]["B"][0],
+                                                      DAM["l0"], (2.5 - period, 2.5)) + (period,)
         print(f"\ndam break, l0 = 8 mm, {comm.size} rank(s):")
         for p, v in f.items():
             fr = v["front"]
@@ -174,7 +195,7 @@ def dam_break(comm, tmp_path_factory):
                   f"{v['fluid'][0]} -> {v['fluid'][1]}")
         r, pb, h, period = f["improved"]["floor"]
         print(f"  improved, t in [{2.5 - period:.2f}, 2.5] s (one sloshing period): probe B mean "
-              f"{pb:.0f} Pa, rho g (mean depth {h:.4f} m at x = a/2) {RHO_G * h:.0f} Pa: "
+              f"{pb:.0f} Pa, rho g (mean depth {h:.4f} m at x = a/2) {DAM['rho_g'] * h:.0f} Pa: "
               f"ratio {r:.3f}")
         return f
     return _shared(comm, figures)
@@ -231,7 +252,7 @@ def test_dam_break_two_ranks_agree_with_one(dam_break, comm, tmp_path_factory):
         f1 = read_probes(out)["front"]
         f2 = np.array(dam_break["improved"]["front_hist"])
         n = min(len(f1), len(f2))
-        d = np.abs(f1[:n] - f2[:n]) / 0.146
+        d = np.abs(f1[:n] - f2[:n]) / DAM["a"]
         t_dev = read_probes(out)["time"][np.argmax(d > 1e-6)] if (d > 1e-6).any() else None
         print(f"\ndam break front, {comm.size} ranks vs 1: max |dZ| = {d.max():.4f}, first "
               f"difference above 1e-6 a at t = {t_dev}; fluid {s['particles_final']['fluid']} on "
