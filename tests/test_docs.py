@@ -1,13 +1,15 @@
-"""README.md carries the case-file reference generated from the schema; keep them equal."""
+"""The docs stay true to the code: docs/cases.md carries the case-file reference generated
+from the schema (launch/update-docs), and the README names the two commands CI runs."""
 from pmps.case import reference
 
 from helpers import ROOT
 
 
-def test_readme_case_reference_is_current():
-    text = (ROOT / "README.md").read_text()
+def test_case_reference_is_current():
+    text = (ROOT / "docs" / "cases.md").read_text()
     start, end = text.index("<!-- keys -->\n") + len("<!-- keys -->\n"), text.index("<!-- /keys -->")
-    assert text[start:end] == reference(), "README.md's case reference is stale: regenerate with python -m pmps keys"
+    assert text[start:end] == reference(), \
+        "docs/cases.md's case reference is stale: regenerate it with launch/update-docs"
 
 
 def test_readme_names_the_two_commands():

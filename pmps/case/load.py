@@ -194,7 +194,7 @@ def _default(section, name, key):
 
 def reference() -> str:
     """The case-file reference as Markdown, generated from the declaration (``python -m
-    pmps keys``).  README.md carries a copy between the markers ``<!-- keys -->``."""
+    pmps keys``).  docs/cases.md carries a copy between the markers ``<!-- keys -->``."""
     lines = []
     for name, spec in declared(Case):
         if isinstance(spec, Key):

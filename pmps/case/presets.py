@@ -7,7 +7,7 @@ default None in :mod:`.schema`.
 
 PRESETS = {
     # the paper's scheme (single layer, step+relax, two-radius rule, Wendland) with the
-    # changes README 'Schemes' measured: corrected gradient, near-surface wall rule,
+    # changes docs/schemes.md measured: corrected gradient, near-surface wall rule,
     # shifting, re_lap 3.1
     "improved": {
         "scheme": dict(kernel="wendland", wall_model="single_layer", source="step+relax",

@@ -82,8 +82,8 @@ class Scheme:
     default names the presets takes it from scheme.preset when the file leaves it out."""
     preset: str = key(choice(*PRESETS), "improved",
                       "Where the keys left out take their values (the scheme keys below and "
-                      "time.courant): improved (the paper's scheme, section 'Schemes' of "
-                      "README) or original (Koshizuka & Oka 1996 with its safeguards).")
+                      "time.courant): improved (the paper's scheme, docs/schemes.md) or "
+                      "original (Koshizuka & Oka 1996 with its safeguards).")
     kernel: str = key(choice("mps", "wendland"), None,
                       "Weight function: mps, w = re/r - 1 (Koshizuka & Oka), or wendland, "
                       "w = (1 - r/re)^4 (1 + 4 r/re).")
@@ -159,8 +159,8 @@ class Scheme:
 class Time:
     """Time control."""
     end: float = key("float+", REQUIRED, "End time of the run.", "s")
-    courant: float = key("float+", None, "Courant number C: dt <= C l0 / max|u| (section "
-                         "'Schemes' of README).")
+    courant: float = key("float+", None, "Courant number C: dt <= C l0 / max|u| "
+                         "(docs/schemes.md).")
     dt_max: float = key("float+", 1.0e-3, "Largest time step.", "s")
     dt_min: float = key("float+", 1.0e-7, "Smallest time step; a run that needs less stops "
                         "with an error (it is blowing up).", "s")
@@ -233,8 +233,7 @@ class Solver:
     options: dict = key("map", {}, "PETSc options (without the prefix and dash) used unless "
                         "given on the command line, e.g. {ksp_rtol: 1.0e-10}. Defaults: "
                         "ksp_type cg, ksp_rtol 1e-6; without a pc_type, bjacobi with ICC "
-                        "below 8000 rows and hypre BoomerAMG from there (README: PETSc "
-                        "options).")
+                        "below 8000 rows and hypre BoomerAMG from there (docs/usage.md).")
 
 
 @dataclass(frozen=True)
