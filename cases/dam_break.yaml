@@ -28,24 +28,14 @@ physics:
   gravity: [0.0, -9.81]
 scheme:
   preset: improved           # or original; any scheme key here overrides the preset
-  # Violent flow needs both safeguards (measured with this default, 2 ranks, to 2.5 s;
-  # front RMS to the wall impact, residual height, probe B high-pass RMS over 2.5 s):
-  # - without the collision model the 4 mm run blows up at t = 0.97 s and the 8 mm one
-  #   throws a particle out of the domain (B 0.089 instead of 0.031 rho g 2a);
-  #   without both, they blow up at 0.79 s (4 mm) and 1.74 s (8 mm);
-  # - without the clamp both finish, but wave breaking brings bursts of tension: 8 mm
-  #   front 0.234 / 0.196 a, height 0.052 / 0.030, B 0.042 / 0.031 (off / on);
-  #   4 mm 0.204 / 0.215 a, 0.052 / 0.020, 0.046 / 0.031.
+  # Violent flow (wave breaking, splash) needs both safeguards: without the collision
+  # model the run blows up after the impact, without the clamp breaking waves bring bursts
+  # of tension (docs/schemes.md, 'Safeguards', has the runs).
   clamp_negative: true
   collision: true
 time:
   end: 2.5
-  # time.courant is left to the preset: 0.6 for the improved scheme (4 mm to 0.38 s on
-  # 2 ranks, Courant 0.4 / 0.6: front RMS error 0.218 / 0.226 a, 625 / 490 steps; 8 and
-  # 4 mm to 2.5 s and 2 mm to 1 s at 0.6 with no particle lost and none left in a wall;
-  # it needs the collision model above, which catches pairs that would pass through each
-  # other within a step: pmps/case.py PRESET_COURANT has the runs), 0.4 for the original
-  # (0.2 before the swept collision model: at 0.4 one 8 mm run in nine blew up then).
+  # time.courant is left to the preset: 0.6 improved, 0.4 original (docs/schemes.md)
   dt_max: 1.0e-3
 output:
   interval: 0.05

@@ -26,9 +26,8 @@ physics:
 scheme:
   # The paper's improved scheme: one wall layer, step+relax source, two-radius surface
   # rule, Wendland kernel, corrected gradient, near-surface wall rule, shifting, re_lap 3.1
-  # (measured here, 2 s: probe A mean 0.993, std 0.3 %, field RMS 0.6 % of rho g H at
-  # 10 mm, one rank; 0.998 / 0.1 % / 0.2 % at 5 mm, two ranks).  For the original
-  # Koshizuka-Oka scheme with its safeguards run with --set scheme.preset=original.
+  # (its figures here: docs/validation.md).  For the original Koshizuka-Oka scheme with
+  # its safeguards run with --set scheme.preset=original.
   # Any scheme key given here overrides the preset (python -m pmps keys lists them).
   preset: improved
 time:

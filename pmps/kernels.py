@@ -20,9 +20,8 @@ def dist2(x, i, j):
 
     2D is spelled out: the test on x.shape[1] is the same for every pair, so the compiler
     takes it out of the caller's loops, while the general loop over an unknown dimension
-    is not unrolled (measured on the 4 mm dam break's lists, one rank: cell search 4.0 ->
-    2.1 ms, candidate filter 0.94 -> 0.55 ms).  3D takes the general loop: a 3D branch as
-    well made numba's first compilation of a run 28 s instead of 17 s (12 s before either)."""
+    is not unrolled.  3D takes the general loop: a 3D branch as well doubled numba's first
+    compilation of a run (docs/performance.md)."""
     if x.shape[1] == 2:
         a = x[j, 0] - x[i, 0]
         b = x[j, 1] - x[i, 1]
@@ -43,7 +42,7 @@ def weight(r, re, kernel):
 
     Branch-free in r (max instead of a test on r >= re: a list mixes pairs inside and
     outside re at random, and the mispredicted branch cost half the time of the
-    operators; measured 2.5 -> 1.2 ms for n_i over 200k pairs); exactly 0 from r = re on.
+    operators); exactly 0 from r = re on.
     """
     if kernel == MPS:
         if r <= 0.0:

@@ -62,8 +62,7 @@ def laplacian_vector(x, f, indptr, indices, nrows, rows, re, kernel, coef):
     for i in range(nrows):
         if not rows[i]:
             continue
-        # the components summed in scalars (summing into out[i] cost a third more: 1.02 ->
-        # 0.76 ms on the 4 mm dam break's candidate lists, 1 rank)
+        # the components summed in scalars (summing into out[i] costs a third more)
         s0 = s1 = s2 = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
@@ -290,7 +289,7 @@ def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, 
     neighbours: splashes) eq. 4 itself is used.  2D and 3D.
     """
     # the moments in scalars (2D: the third coordinate is 0): small numpy arrays for C and
-    # b cost this kernel half its time (measured 0.95 -> 0.52 ms, 4 mm dam break, 1 rank)
+    # b cost this kernel half its time
     dim = x.shape[1]
     g = np.zeros((nrows, dim))
     scale = dim / n0

@@ -14,18 +14,15 @@ import sys
 
 import numpy as np
 
+# The measurements behind these defaults: docs/usage.md ('PETSc options') and
+# docs/performance.md.
 DEFAULTS = {
     "ksp_type": "cg",
-    # measured (still tank 10 mm, 2 s, 1 rank, re_lap 3.1): rtol 1e-8 / 1e-6 / 1e-5 give probe A
-    # mean 0.994 / 0.993 / 0.995, std 0.0034 / 0.0031 / 0.0030, field RMS 0.0060 / 0.0068 /
-    # 0.0056 (run-to-run scatter) in 29.8 / 25.3 / 22.8 iterations; 4 mm dam-break front
-    # 0.226 a at all three
+    # tighter tolerances change no still-tank or dam-break figure beyond its scatter
     "ksp_rtol": 1.0e-6,
     "ksp_max_it": 1000,
-    # used when the preconditioner is BoomerAMG: a strength threshold of 0.5 and
-    # interpolation truncation 0.3 suit the PPE's wide stencil (about 30 neighbours
-    # within re_lap): measured on the dam break, 2 ranks, PPE time per step 10.9 -> 10.7 ms
-    # at l0 = 4 mm (3.5k rows) and 49 -> 32 ms at 2 mm (13.7k rows), iterations unchanged
+    # used when the preconditioner is BoomerAMG: a strength threshold and interpolation
+    # truncation for the PPE's wide stencil (about 30 neighbours within re_lap)
     "pc_hypre_type": "boomeramg",
     "pc_hypre_boomeramg_strong_threshold": 0.5,
     "pc_hypre_boomeramg_truncfactor": 0.3,
@@ -34,12 +31,8 @@ DEFAULTS = {
 }
 
 # Without a -<prefix>pc_type the preconditioner follows the system's size: below
-# SMALL_SYSTEM rows, block Jacobi with ICC(0) per rank (set-up is nearly free; CG needs
-# 30-60 iterations that grow with the size); from there, BoomerAMG (6 iterations whatever
-# the size, but its set-up dominates small systems).  Measured on the dam break, 2 ranks,
-# PPE time per step: 3.5k rows ICC 5.9 ms vs BoomerAMG 10.7 ms; 13.7k rows 37.8 vs 32.3 ms
-# (re_lap 4.0).  Re-measured with re_lap 3.1 (still tank, 2 ranks, launch/bench --quick):
-# 7.5k rows ICC 11.0 vs BoomerAMG 14.4 ms; 29k rows 72.9 vs 47.0 ms.
+# SMALL_SYSTEM rows, block Jacobi with ICC(0) per rank (set-up nearly free, iterations
+# growing with the size); from there, BoomerAMG (iterations flat, set-up costly).
 SMALL_SYSTEM = 8000
 
 
@@ -113,7 +106,7 @@ class PressureSolver:
                vals.astype(PETSc.ScalarType, copy=False))
         if self.comm.size == 1:
             # one rank: PETSc uses the arrays as they are (the Mat keeps them alive), no
-            # copy into its own format (measured, 4 mm dam break, 3.5k rows: 2.0 -> 0.07 ms)
+            # copy into its own format
             A = PETSc.Mat().createAIJWithArrays(size, csr, comm=self.comm)
         else:
             A = PETSc.Mat().createAIJ(size=size, csr=csr, comm=self.comm)
