@@ -66,8 +66,8 @@ def main(argv=None):
         return 2
     if check:
         if root:
-            import numpy as np
-            counts = {k: int((kind == i).sum()) for i, k in enumerate(("fluid", "wall", "dummy"))}
+            from .particles import KIND_NAMES
+            counts = {name: int((kind == k).sum()) for k, name in KIND_NAMES.items()}
             print(f"pmps: {args.case} is valid: d = {case.dim}, l0 = {case.l0} m, particles {counts}")
         return 0
     from .run import COLLECTIVE_ERRORS, RestartError, Run

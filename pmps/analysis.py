@@ -9,7 +9,7 @@ import os
 import numpy as np
 
 from .io.hdf5 import read_frames
-from .particles import FLUID
+from .particles import is_fluid
 
 
 def read_probes(run_dir):
@@ -41,7 +41,7 @@ def hydrostatic_figures(run_dir, depth, probe="A", window=(0.5, 2.0), rho=1000.0
     fr = frames[-1] if field_time is None else frames[int(np.argmin(abs(times - field_time)))]
 
     def field(f):
-        fl = f["kind"] == FLUID
+        fl = is_fluid(f["kind"])
         dev = f["pressure"][fl] - rho * g * (depth - f["position"][fl, -1])
         speed = np.sqrt((f["velocity"][fl] ** 2).sum(axis=1))
         return float(np.sqrt(np.mean(dev ** 2)) / ref), speed
@@ -115,7 +115,7 @@ def floor_pressure_ratio(run_dir, probe, x, l0, window, floor=0.0, rho=1000.0, g
     depths = []
     for f in read_frames(os.path.join(run_dir, "state.h5")):
         if window[0] - 1e-9 <= f["time"] <= window[1] + 1e-9:
-            fl = f["kind"] == FLUID
+            fl = is_fluid(f["kind"])
             col = fl & (np.abs(f["position"][:, 0] - x) < l0)
             top = connected_extent(f["position"][col, -1], floor, gap * l0)
             depths.append(top + 0.5 * l0 - floor)

@@ -1,21 +1,19 @@
 """Monitors: scalar observables of the particles, written beside the probes.
 
 Declared in the case file (``monitors:``) so that a surge front or a residual column
-height is configuration, not code.  The wall-penetration count is always kept: the
-number of fluid particles on or behind the line of a wall's particle row.
+height is configuration, not code.  (The wall-penetration count is a boundary check:
+pmps.boundaries.penetration.)
 """
 from __future__ import annotations
 
 import numpy as np
 
-from . import geometry
-from .particles import FLUID
 
 
 def monitor_values(case, parts, n_star, n0, dist):
     """Values of the case's monitors for the owned particles (collective)."""
     out = []
-    fluid = parts.kind == FLUID
+    fluid = parts.fluid
     for m in case.monitors:
         if m.type == "extent":
             band = fluid & (np.abs(parts.x[:, m.band_axis] - m.band_from) <= m.band * case.l0)
@@ -55,34 +53,3 @@ def connected_extent(values, origin, gap):
         return -np.inf
     broken = np.flatnonzero(np.diff(v) > gap)
     return float(v[broken[0]] if len(broken) else v[-1])
-
-
-class WallLines:
-    """The lines through each wall's particle row (l0/2 behind the wall surface)."""
-
-    def __init__(self, case):
-        self.lines = [geometry.offset_polyline(geometry.wall_polyline(w), 0.5 * case.l0)
-                      for w in case.walls]
-
-    def behind(self, x):
-        """Mask of points (N, 2) on or behind any wall's particle line (dry side)."""
-        bad = np.zeros(len(x), dtype=bool)
-        if len(x) == 0:
-            return bad
-        for line in self.lines:
-            if line.closed:
-                bad |= line.dry_closed(x)
-                a, b = line.segments()
-                d, _ = geometry.distance_to_segments(x, a, b)
-                bad |= d < 1e-12
-            else:
-                a, b = line.segments()
-                d, seg = geometry.distance_to_segments(x, a, b)
-                side = np.einsum("ij,ij->i", x - a[seg], line.outward_normals()[seg])
-                bad |= (side >= 0) & (d < 1e3)
-        return bad
-
-    def count(self, parts, dist):
-        """Fluid particles on or behind a wall line, over all ranks (collective)."""
-        fl = parts.kind == FLUID
-        return int(dist.sum(int(self.behind(parts.x[fl]).sum()))) if self.lines else 0

@@ -16,7 +16,6 @@ from .kernels import dist2, weight
 @numba.njit(cache=True)
 def number_density(x, indptr, indices, nrows, re, kernel):
     """n_i = sum_{j != i} w(|r_ij|, re)  (eq. 7), for rows 0..nrows-1."""
-    dim = x.shape[1]
     n = np.zeros(nrows)
     for i in range(nrows):
         s = 0.0
@@ -150,7 +149,6 @@ def probe_sums(x, p, use, point, radius):
 @numba.njit(cache=True)
 def any_neighbour(x, indptr, indices, nrows, flag, re):
     """True for rows with at least one neighbour j with flag[j] closer than re (f_fluid, eq. 28)."""
-    dim = x.shape[1]
     out = np.zeros(nrows, dtype=np.bool_)
     for i in range(nrows):
         for q in range(indptr[i], indptr[i + 1]):

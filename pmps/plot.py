@@ -16,7 +16,7 @@ import yaml
 
 from .analysis import read_probes
 from .io.hdf5 import read_frames
-from .particles import FLUID
+from .particles import is_fluid
 from .references import REFERENCES
 
 
@@ -118,7 +118,7 @@ def plot_snapshots(run_dir, out, times, vmax=None):
     for t in times:
         f = frames[int(np.argmin(abs(ft - t)))]
         x, p, k = f["position"], f["pressure"], f["kind"]
-        fl = k == FLUID
+        fl = is_fluid(k)
         fig, ax = plt.subplots(figsize=(8, 4.5))
         ax.scatter(x[~fl, 0], x[~fl, 1], s=2, c="0.6", marker="s")
         sc = ax.scatter(x[fl, 0], x[fl, 1], s=4, c=p[fl], cmap="jet", vmin=0, vmax=scale)

@@ -3,7 +3,6 @@
 PETSc must be initialised (with no command-line options) before anything imports it.
 Under mpirun every rank runs the same tests; ``shared_tmp`` is one directory for all.
 """
-import os
 import sys
 from pathlib import Path
 

@@ -5,7 +5,6 @@ n*/n0 just below 0.5 (fluid in one quadrant only), so eq. 29 with beta_wall = 0.
 it a P = 0 particle at the bottom of the water column; near_surface keeps it in the PPE
 because no free-surface particle is within re_n of it.
 """
-import numpy as np
 import pytest
 
 from pmps.case import from_dict
