@@ -103,6 +103,10 @@ class Result:
         n = self.summary.get("particles_initial") or {}
         return n.get(kind) if kind else (sum(n.values()) if n else None)
 
+    def ppe(self, stat="mean"):
+        """summary.json ``ppe_iterations[stat]`` (mean, max), None if absent."""
+        return (self.summary.get("ppe_iterations") or {}).get(stat)
+
     def phase(self, name):
         return (self.summary.get("phase_time_s") or {}).get(name)
 

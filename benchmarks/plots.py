@@ -136,7 +136,7 @@ def plot_solver(b, out, sets_):
             r = out.get((f"tank_{tag(l0)}", si))
             if r and r.ok and r.steps:
                 xs.append(r.particles())
-                its.append((r.summary.get("ppe_iterations") or {}).get("mean"))
+                its.append(r.ppe())
                 per.append(1e3 * r.phase("solve") / r.steps)
                 one = one or r.ranks == 1
         if xs:

@@ -157,7 +157,7 @@ def summary(b, elapsed):
             its = []
             for l0 in b.S["solver_hydro_l0"]:
                 r = sv.get((f"tank_{tag(l0)}", k))
-                its.append(f"{mm(l0)} mm {f((r.summary.get('ppe_iterations') or {}).get('mean') if r and r.ok else None, '.1f')}")
+                its.append(f"{mm(l0)} mm {f(r.ppe() if r and r.ok else None, '.1f')}")
             lines.append(f"- {what}, mean iterations per step (tank): " + ", ".join(its))
     sc = b.scaling
     if sc and sc[1].ok and sc[2].ok:

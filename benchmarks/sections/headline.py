@@ -98,7 +98,7 @@ def sec_headline(b):
                      f(psps, ",.0f"),
                      f(fsps, ",.0f"), f(m.get("front"), ".3f"), f(m.get("front_shift"), "+.3f"),
                      f(m.get("front_rms_shift"), ".3f"),
-                     f((r.summary.get("ppe_iterations") or {}).get("mean"), ".1f")])
+                     f(r.ppe(), ".1f")])
         r.metrics["psps"] = psps
     repeats = _headline_repeats(b, runs) + _headline_perturbed(b, runs)
     T = S["headline_end"] * math.sqrt(2 * G / A_DAM)

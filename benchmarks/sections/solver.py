@@ -54,13 +54,12 @@ def sec_solver(b):
         rows = []
 
         def row(sname, r, extra_status=""):
-            it = r.summary.get("ppe_iterations") or {}
             solve = r.phase("solve")
             per = solve / r.steps if r.ok and solve is not None and r.steps else None
             share = solve / r.wall if r.ok and solve is not None and r.wall else None
             rows.append([sname, r.status_cell() + extra_status,
-                         f(it.get("mean") if r.ok else None, ".1f"),
-                         f(it.get("max") if r.ok else None, "d"),
+                         f(r.ppe() if r.ok else None, ".1f"),
+                         f(r.ppe("max") if r.ok else None, "d"),
                          f(per * 1e3 if per is not None else None, ".2f"),
                          f(share * 100 if share is not None else None, ".0f"), r.wall_cell()])
 
@@ -87,7 +86,7 @@ def sec_solver(b):
         parts, prev = [], None
         for l0 in S["solver_hydro_l0"]:
             r = out.get((f"tank_{tag(l0)}", si))
-            its = (r.summary.get("ppe_iterations") or {}).get("mean") if r and r.ok else None
+            its = r.ppe() if r and r.ok else None
             if its is None:
                 parts.append(f"{mm(l0)} mm: failed")
             elif prev:

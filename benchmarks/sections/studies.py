@@ -29,7 +29,8 @@ def sec_hydro(b):
             o_mean = o_field = None
             if prev is not None:
                 o_mean = order(prev[1].metrics.get("mean_err"), m.get("mean_err"), prev[0], l0)
-                o_field = order(prev[1].metrics.get("field_rms_mean"), m.get("field_rms_mean"), prev[0], l0)
+                o_field = order(prev[1].metrics.get("field_rms_mean"), m.get("field_rms_mean"),
+                                prev[0], l0)
             rows.append([preset, mm(l0), r.status_cell(), f(r.particles(), "d"),
                          f(r.steps if r.ok else None, "d"), r.wall_cell(),
                          f(m.get("mean_err"), ".4f"), f(m.get("probe_std"), ".4f"),
