@@ -272,9 +272,7 @@ class Bench:
     def warmup(self, case, sets=()):
         """One tiny run per (case, scheme choice) before its first timed run: numba
         compiles and caches on first use.  Never reported."""
-        sch = tuple(sorted(s for s in sets if s.startswith(("scheme.preset", "scheme.kernel",
-                                                            "scheme.surface_rule",
-                                                            "scheme.regularisation"))))
+        sch = tuple(sorted(s for s in sets if s.startswith(COMPILED)))
         key = (case, sch)
         if key in self.warm:
             return
@@ -285,6 +283,12 @@ class Bench:
             "".join("_" + s.split("=")[1] for s in sch)
         log(f"warm-up (not reported): {name}")
         self.run(name, case, keep + ["time.end=0.002"], ranks=2, warm=False)
+
+
+# the scheme keys that choose code numba compiles on first use (a stage or a kernel)
+COMPILED = tuple(f"scheme.{k}" for k in ("preset", "kernel", "surface_rule", "regularisation",
+                                         "gradient", "source", "wall_model", "wall_surface",
+                                         "wall_pressure", "collision"))
 
 
 def enlarge_domain(case, sets, status):

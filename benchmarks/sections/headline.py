@@ -34,7 +34,7 @@ def _headline_repeats(b, runs):
         for p in PRESETS:
             r = headline_run(b, f"headline_{p}_rep{rep}", p)
             if not r.ok:
-                return f"A repeat of the headline run failed: {r.status_line()}.\n"
+                return f"A repeat of the headline run failed: {r.status_line}.\n"
             dam_metrics(r)
             walls[p].append(r.wall_cell())
             runs[p].metrics["walls"].append(r.wall)
@@ -72,7 +72,7 @@ def _headline_perturbed(b, runs):
         got.append((seed, r))
     cells = [f"seed {seed}: " + (f"{f(r.metrics.get('front'), '.4f')} a, probe B "
                                  f"{f(r.metrics.get('noise_B'), '.4f')}, {r.steps} steps"
-                                 if r.ok else f"FAILED ({r.status_line()})")
+                                 if r.ok else f"FAILED ({r.status_line})")
              for seed, r in got]
     return (f"The improved run on lattices jittered by 1e-6 l0 (`particles.jitter=1e-6`, "
             f"one run per seed; round-off-level perturbations, which violent flow amplifies): "

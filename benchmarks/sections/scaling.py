@@ -115,9 +115,8 @@ def sec_phases(b):
         "## Where the time goes\n",
         "summary.json `phase_time_s` (each phase's total, mean over ranks) as % of the loop "
         "wall time, for the runs above. 'other' = 100 − the phases (bookkeeping between "
-        "phases: time-step control, particle removal, Python overhead); it is negative where "
-        "the ranks are busy in different phases at different times (each phase is the max over "
-        "ranks, so the phases can add up to more than the loop). 'monitors' is the "
+        "phases: time-step control, particle removal, Python overhead); with phases averaged over "
+        "ranks they add up to at most the loop. 'monitors' is the "
         "wall-penetration check every step; probes and frames count as 'output'.\n",
         table(["run", "ranks", "particles", "wall [s]", "ms/step"] + [f"{p} %" for p in PHASES]
               + ["other %"], rows),
