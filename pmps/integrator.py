@@ -94,8 +94,8 @@ class Stepper:
         st.move_to(x, u)                               # ghosts, lists, n* at r*
         self._check_move(st, x)
         with self.timers.phase("operators"):
-            fluid_rule = self.surface_rule(st)
-            st.surface = self.boundaries.surface(st, fluid_rule) & st.parts.in_ppe
+            fluid_rule = self.surface_rule(st)          # then the walls' rules; dummy rows
+            st.surface = self.boundaries.surface(st, fluid_rule) & st.parts.in_ppe  # have no row
             rhs = self.source(st)
         st.p, st.surface = self.pressure(st, rhs)      # numbering, rows, solve
         with self.timers.phase("operators"):
