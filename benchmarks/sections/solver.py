@@ -27,6 +27,7 @@ def sec_solver(b):
     warm = pmps_has_key("solver.warm_start")
     if warm:
         sets_.append(("default + warm start", [], ["solver.warm_start=true"]))
+        warm_set = len(sets_) - 1
     if pmps_has_key("solver.reuse_preconditioner"):
         sets_.append(("BoomerAMG, preconditioner kept 5 steps", ["-ppe_pc_type", "hypre"],
                       ["solver.reuse_preconditioner=5"]))
@@ -81,7 +82,7 @@ def sec_solver(b):
                           "share of step [%]", "wall [s]"], rows))
     # AMG iterations as l0 halves
     lines = ["### Iterations as l0 halves (still tank)\n"]
-    for si in [0, 1, 2, 3] + ([len(sets_) - 1] if warm else []):
+    for si in [0, 1, 2, 3] + ([warm_set] if warm else []):
         sname = sets_[si][0]
         parts, prev = [], None
         for l0 in S["solver_hydro_l0"]:
