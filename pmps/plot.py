@@ -95,6 +95,7 @@ def plot_references(runs, out, g=9.81):
             ts = np.linspace(0, max(tr), 50)
             ax.plot(ts, 1 + 2 * ts, "k:", lw=0.8, label="Ritter (shallow water) Z = 1 + 2T")
             ax.set_ylim(0.8, 4.3)
+        ax.set_xlim(left=0.0, right=min(ax.get_xlim()[1], 1.5 * float(max(tr))))
         ax.set_xlabel(ref.time_label)
         ax.set_ylabel(ref.value_label)
         ax.set_title(f"{m['name']}: a = {m['scale']} m")
@@ -115,15 +116,27 @@ def plot_snapshots(run_dir, out, times, vmax=None):
     fluid_y = [b["upper"][-1] - b["lower"][-1] for b in case["fluid"]]
     scale = vmax or rho * g * max(fluid_y)
     paths = []
-    for t in times:
-        f = frames[int(np.argmin(abs(ft - t)))]
+    # the frame nearest each time, each frame once
+    chosen = dict.fromkeys(int(np.argmin(abs(ft - t))) for t in times)
+    for i in chosen:
+        f = frames[i]
         x, p, k = f["position"], f["pressure"], f["kind"]
         fl = is_fluid(k)
-        fig, ax = plt.subplots(figsize=(8, 4.5))
+        # the view: every particle across, up to a little above the water (not the top of a
+        # tall wall); the figure's width follows it
+        lo, hi = x.min(axis=0), x.max(axis=0)
+        if fl.any():
+            hi[-1] = min(hi[-1], x[fl, -1].max() + 0.1 * (hi[0] - lo[0]))
+        span = np.maximum(hi - lo, 1e-12)
+        width = float(np.clip(4.5 * span[0] / span[-1] + 1.8, 5.0, 12.0))
+        fig, ax = plt.subplots(figsize=(width, 4.5))
         ax.scatter(x[~fl, 0], x[~fl, 1], s=2, c="0.6", marker="s")
         sc = ax.scatter(x[fl, 0], x[fl, 1], s=4, c=p[fl], cmap="jet", vmin=0, vmax=scale)
         fig.colorbar(sc, ax=ax, label="pressure [Pa]")
         ax.set_aspect("equal")
+        pad = 0.03 * span.max()
+        ax.set_xlim(lo[0] - pad, hi[0] + pad)
+        ax.set_ylim(lo[-1] - pad, hi[-1] + pad)
         ax.set_title(f"{run_label(run_dir)}, t = {f['time']:.3f} s")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
