@@ -40,6 +40,16 @@ def initial_particles(case, dist, frame=None, generated=None) -> Particles:
                      surface[mine].copy(), wall[mine])
 
 
+def next_free_id(frame, n_generated):
+    """The first global id not yet used: after the case's initial particles, or the one a
+    frame records (frames written before it did: after its largest id)."""
+    if frame is None:
+        return n_generated
+    if frame["next_id"] is not None:
+        return frame["next_id"]
+    return max(n_generated, int(frame["id"].max(initial=-1)) + 1)
+
+
 def frame_walls(case, frame, x, kind, wall):
     """The wall index of every particle of a frame, after checking that the frame fits the
     case: its dimension, unique ids, known kinds, and its fixed particles exactly the

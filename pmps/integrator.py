@@ -70,11 +70,12 @@ class Stepper:
         self.state = None          # the last step's LocalState
         self.vmax = 0.0
 
-    def resume(self, t, step):
-        """Go on from a saved state at time t after ``step`` steps (the particles given to
-        the constructor are that state): the next step is the one the run would have
-        taken."""
+    def resume(self, t, step, removed=0):
+        """Go on from a saved state at time t after ``step`` steps, ``removed`` particles
+        having been removed before it (the particles given to the constructor are that
+        state): the next step is the one the run would have taken."""
         self.t, self.step_count = float(t), int(step)
+        self.boundaries.resume(removed)
         self.dt = self._next_dt()
 
     @property
@@ -95,7 +96,7 @@ class Stepper:
         self._check_move(st, x)
         with self.timers.phase("operators"):
             fluid_rule = self.surface_rule(st)          # then the walls' rules; dummy rows
-            st.surface = self.boundaries.surface(st, fluid_rule) & st.parts.in_ppe  # have no row
+            st.surface = self.boundaries.surface(st, fluid_rule) & st.in_ppe_owned  # have no row
             rhs = self.source(st)
         st.p, st.surface = self.pressure(st, rhs)      # numbering, rows, solve
         with self.timers.phase("operators"):

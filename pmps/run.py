@@ -16,9 +16,8 @@ import numpy as np
 import yaml
 
 from . import geometry, operators
-from .boundaries.domain import DomainExit
 from .case import Case
-from .initial import RestartError, initial_particles
+from .initial import RestartError, initial_particles, next_free_id
 from .integrator import Stepper, Unstable
 from .monitors import monitor_values
 from .io import ProbeTable, StateFile, write_xdmf
@@ -60,14 +59,11 @@ class Run:
         # the counts at t = 0 (generated identically on every rank)
         kind0 = generated[1]
         self.n_initial = {KIND_NAMES[k]: int((kind0 == k).sum()) for k in KIND_NAMES}
-        # ids after those of the initial particles (and of any created before the frame)
-        next_id = len(kind0) if frame is None else frame["next_id"] or max(
-            len(kind0), int(frame["id"].max(initial=-1)) + 1)
+        next_id = next_free_id(frame, len(kind0))
         self.stepper = Stepper(case, self.dist, parts, next_id=next_id)
         if frame is not None:
-            self.stepper.resume(frame["time"], frame["step"])
-            # the ids missing from the frame were removed before it (left the domain)
-            self.stepper.boundaries.find(DomainExit).left = next_id - len(frame["id"])
+            # the ids missing from the frame were removed before it
+            self.stepper.resume(frame["time"], frame["step"], next_id - len(frame["id"]))
         self.status = "not started"
 
     def _columns(self):

@@ -2,8 +2,8 @@
 
 Rows 0..n-1 are the rank's owned particles, rows n..N-1 ghost copies of the neighbours
 that other ranks own (the halo refreshes them).  Local arrays (``x``, ``u``, ``kind``,
-``fluid``, ``in_ppe``) cover all N rows; per-row results (``n_star``, ``surface``, ``p``)
-the owned n.  The stages read and fill it in the order of the step.
+``fluid``, ``in_ppe``) cover all N rows (``fluid_owned``, ``in_ppe_owned``: their owned
+part, views); per-row results (``n_star``, ``surface``, ``p``) the owned n.  The stages read and fill it in the order of the step.
 """
 from __future__ import annotations
 
@@ -37,6 +37,7 @@ class LocalState:
         self.n_ghost = len(self.x) - self.n
         self.fluid = is_fluid(self.kind)
         self.in_ppe = in_ppe(self.kind)
+        self.fluid_owned, self.in_ppe_owned = self.fluid[:self.n], self.in_ppe[:self.n]
         # filled in the order of the step
         self.verlet = None
         self.wide = self.near = None    # lists at x: within re_max (or more), within re_n

@@ -129,3 +129,12 @@ def test_a_frame_is_matched_to_the_case_by_position_not_by_id():
     flat = dict(frame, position=np.zeros((len(order), 3)))
     with pytest.raises(RestartError, match="3-dimensional"):
         frame_walls(case, flat, x, kind, wall)
+
+
+def test_the_next_id_comes_from_the_frame_or_after_every_id_seen():
+    from pmps.initial import next_free_id
+    assert next_free_id(None, 10) == 10
+    assert next_free_id({"next_id": 25, "id": np.arange(8)}, 10) == 25
+    # a frame written before frames recorded next_id: after the case's ids and the frame's
+    assert next_free_id({"next_id": None, "id": np.array([0, 3, 14])}, 10) == 15
+    assert next_free_id({"next_id": None, "id": np.array([0, 3])}, 10) == 10

@@ -74,8 +74,8 @@ def _headline_perturbed(b, runs):
                                  f"{f(r.metrics.get('noise_B'), '.4f')}, {r.steps} steps"
                                  if r.ok else f"FAILED ({r.status_line})")
              for seed, r in got]
-    return (f"The improved run on lattices jittered by 1e-6 l0 (`particles.jitter=1e-6`, "
-            f"one run per seed; round-off-level perturbations, which violent flow amplifies): "
+    return ("The improved run on lattices jittered by 1e-6 l0 (`particles.jitter=1e-6`, "
+            "one run per seed; round-off-level perturbations, which violent flow amplifies): "
             + "; ".join(cells) + f" (unjittered: {f(base.metrics.get('front'), '.4f')} a, "
             f"probe B {f(base.metrics.get('noise_B'), '.4f')}, {base.steps} steps).\n")
 

@@ -27,5 +27,9 @@ class DomainExit:
             self.escaped += [e for part in seen for e in part][:20 - len(self.escaped)]
         return bad
 
+    def resume(self, removed):
+        # the only boundary that removes particles so far: all of them left the domain
+        self.left = int(removed)
+
     def summary(self, dist):
         return {"particles_left_domain": self.left, "particles_left_domain_first": self.escaped}

@@ -11,6 +11,7 @@ Each boundary is an object that defines only the hooks it needs:
   removes any (decided collectively);
 - ``create(st) -> Particles | None``: particles to add on this rank (ids are given by
   the step); every rank calls it;
+- ``resume(removed)``: a restart, ``removed`` particles having gone before its frame;
 - ``summary(dist) -> dict``: entries for summary.json (collective).
 
 A case builds only the boundaries it uses (:func:`build`), so a closed tank pays nothing
@@ -24,17 +25,14 @@ from .penetration import Penetration
 from .reflection import Reflection
 from .wall_pressure import ExtrapolatedWallPressure
 
-HOOKS = ("surface", "after_solve", "after_move", "after_step", "remove", "create", "summary")
+HOOKS = ("surface", "after_solve", "after_move", "after_step", "remove", "create", "resume",
+         "summary")
 
 
 class Boundaries:
     def __init__(self, objects):
         self.objects = list(objects)
         self.hooks = {h: [getattr(o, h) for o in self.objects if hasattr(o, h)] for h in HOOKS}
-
-    def find(self, cls):
-        """The boundary of type cls, or None."""
-        return next((o for o in self.objects if isinstance(o, cls)), None)
 
     def surface(self, st, flags):
         for hook in self.hooks["surface"]:
@@ -65,6 +63,10 @@ class Boundaries:
     def create(self, st):
         """New particles of this rank from every boundary that creates some (a list)."""
         return [p for p in (hook(st) for hook in self.hooks["create"]) if p is not None]
+
+    def resume(self, removed):
+        for hook in self.hooks["resume"]:
+            hook(removed)
 
     def summary(self, dist):
         out = {}

@@ -49,6 +49,6 @@ class SingleLayer:
         beta = self.beta[np.maximum(st.parts.wall, 0)]
         thin = st.n_star < beta * c.n0
         if self.near_surface:
-            (free,) = st.exchange(flags & st.parts.fluid)
+            (free,) = st.exchange(flags & st.fluid_owned)
             thin &= ops.any_neighbour(st.x, near.ptr, near.idx, n, free, c.re_n)
-        return np.where(st.parts.solid, ~active | thin, flags)
+        return np.where(~st.fluid_owned, ~active | thin, flags)

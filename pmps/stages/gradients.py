@@ -26,7 +26,7 @@ class Original(_Gradient):
     def __call__(self, st):
         c, p = self.c, self.pressure(st)
         return ops.gradient_original(st.x, p, st.near.ptr, st.near.idx, st.n, st.in_ppe,
-                                     c.re_n, c.kernel, c.n0, st.parts.fluid)
+                                     c.re_n, c.kernel, c.n0, st.fluid_owned)
 
 
 @register("gradient", "corrected")
@@ -38,7 +38,7 @@ class Corrected(_Gradient):
     def __call__(self, st):
         c, p = self.c, self.pressure(st)
         return ops.gradient_corrected(st.x, p, st.near.ptr, st.near.idx, st.n, st.in_ppe,
-                                      c.re_n, c.kernel, c.n0, st.parts.fluid,
+                                      c.re_n, c.kernel, c.n0, st.fluid_owned,
                                       self.s.gradient_min_det)
 
 
@@ -66,14 +66,14 @@ class Balanced(_Gradient):
         p = self.pressure(st)
         near = st.near
         b = ops.concentration_gradient(st.x, near.ptr, near.idx, st.n, st.in_ppe, c.re_n,
-                                       c.kernel, c.n0, st.parts.fluid) * (c.n0 / c.dim)
+                                       c.kernel, c.n0, st.fluid_owned) * (c.n0 / c.dim)
         pmin = ops.local_minimum(st.x, p, near.ptr, near.idx, st.n, st.in_ppe, c.re_n)
         with self.timers.phase("assembly"):
             # the PPE's rows; walls and the surface are Dirichlet rows (lam = 0)
             ptr, cols, vals, _ = ppe_rows(st.w_lap, st.wide.ptr, st.wide.idx, st.n, sy.unknown,
                                           sy.dirichlet | ~st.fluid, st.in_ppe, 1.0,
                                           np.zeros(st.n), c.n0_lap)
-        solved = st.parts.fluid & ~st.surface
+        solved = st.fluid_owned & ~st.surface
         rhs = np.where(solved[:, None], b, 0.0)[sy.rows]
         with self.timers.phase("solve"):
             sol, its = self.solver.solve(int(sy.rows.sum()), ptr, cols, vals, rhs,
@@ -85,4 +85,4 @@ class Balanced(_Gradient):
         lam, pmin = st.exchange(lam, pmin)
         return ops.gradient_balanced(st.x, p, pmin, lam, near.ptr, near.idx, st.wide.ptr,
                                      st.wide.idx, st.n, st.in_ppe, c.re_n, c.re_lap, c.kernel,
-                                     c.n0, st.parts.fluid, s.gradient_stabiliser)
+                                     c.n0, st.fluid_owned, s.gradient_stabiliser)

@@ -15,6 +15,6 @@ class Prediction:
         acc = np.broadcast_to(c.gravity, (st.n, c.dim)).copy()
         if self.viscous:
             acc += c.nu * ops.laplacian_vector(st.x, st.u, st.wide.ptr, st.wide.idx, st.n,
-                                               p.fluid, c.re_lap, c.kernel, c.lap_coef)
-        u = np.where(p.fluid[:, None], p.u + dt * acc, 0.0)
+                                               st.fluid_owned, c.re_lap, c.kernel, c.lap_coef)
+        u = np.where(st.fluid_owned[:, None], p.u + dt * acc, 0.0)
         return u, p.x + dt * u

@@ -22,7 +22,6 @@ class System:
     unknown: np.ndarray     # (N,) global row number of every local particle, -1: no row
     dirichlet: np.ndarray   # (N,) the row is P = 0 (the final surface flags, ghosts too)
     rows: np.ndarray        # (n,) owned particles with a row
-    start: int              # this rank's first row
     ptr: np.ndarray         # CSR of the owned rows (global columns)
     cols: np.ndarray
     vals: np.ndarray
@@ -44,7 +43,7 @@ class Pressure:
         start = self.dist.exscan(int(mask.sum()))
         unknown = np.full(len(mask), -1, dtype=np.int64)
         unknown[mask] = start + np.arange(int(mask.sum()))
-        return unknown, start
+        return unknown
 
     def __call__(self, st, rhs):
         """Solve -<lap P> = rhs (collective).  Returns the owned rows' pressure and the
@@ -53,7 +52,7 @@ class Pressure:
         c = self.c
         surface = st.surface
         diag_extra = np.full(st.n, self.compressibility * c.rho / st.dt ** 2)
-        unknown, start = self.number(st.parts.in_ppe)
+        unknown = self.number(st.in_ppe_owned)
         rows = unknown >= 0
         for _attempt in range(2):
             unk, dirichlet = st.exchange(unknown, surface)
@@ -68,7 +67,7 @@ class Pressure:
             surface[np.flatnonzero(rows)[isolated]] = True
         free = rows & ~surface
         b = np.where(free, rhs, 0.0)[rows]
-        st.system = System(unk, dirichlet, rows, start, ptr, cols, vals, b)
+        st.system = System(unk, dirichlet, rows, ptr, cols, vals, b)
         guess = np.where(free, st.parts.p, 0.0)[rows] if self.warm_start else None
         with self.timers.phase("solve"):
             sol, its = self.solver.solve(int(rows.sum()), ptr, cols, vals, b, guess,

@@ -33,7 +33,7 @@ class XSPH:
         (u_local,) = st.exchange(u)
         return st.dt * self.epsilon * ops.smoothing(
             st.x, u_local, st.near.ptr, st.near.idx, st.n, st.fluid, c.re_n, c.kernel, c.n0,
-            st.parts.fluid)
+            st.fluid_owned)
 
 
 @register("regularisation", "shifting")
@@ -50,7 +50,7 @@ class Shifting:
 
     def __call__(self, st, u):
         s, c = self.s, self.c
-        rows = st.parts.fluid & ~st.surface
+        rows = st.fluid_owned & ~st.surface
         if not s.shifting_near_surface:
             (free,) = st.exchange(st.surface)
             rows &= ~ops.any_neighbour(st.x, st.near.ptr, st.near.idx, st.n,

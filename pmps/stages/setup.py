@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..kernels import KERNELS, lattice_constants
+from .registry import get
 
 
 @dataclass(frozen=True)
@@ -57,7 +58,6 @@ class Setup:
 def build(family, setup):
     """The stage of ``family`` that the case names, or None when it has nothing to do (a
     class may say so with a ``build(setup)`` class method)."""
-    from .registry import get
     cls = get(family, getattr(setup.scheme, family))
     make = getattr(cls, "build", None)
     return make(setup) if make is not None else cls(setup)

@@ -49,7 +49,7 @@ class _Relaxed(_Source):
             e, free = st.exchange(err, st.surface)
             err = ops.shepard_average(st.x_start, e, st.wide_start.ptr, st.wide_start.idx,
                                       st.n, st.fluid & ~free, c.re_lap, c.kernel)
-        return np.where(st.parts.fluid, s.gamma * err, 0.0)
+        return np.where(st.fluid_owned, s.gamma * err, 0.0)
 
     def divergence(self, st):
         """<div u*> of the owned rows at r* (re_n)."""
