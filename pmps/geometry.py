@@ -1,7 +1,8 @@
-"""Initial particles: fluid blocks on a lattice of spacing l0, wall rows and dummy rows.
+"""Initial particles: fluid regions on a lattice of spacing l0, wall rows and dummy rows.
 
-Coordinates in a case file are physical surfaces.  A fluid block is filled with
-particles at cell centres (l0/2 inside its faces).  A wall's particle row lies l0/2
+Coordinates in a case file are physical surfaces.  A fluid region is filled with
+particles at cell centres (l0/2 inside the faces of a box; a polygon or an ellipse keeps
+the cells of its bounding box's lattice whose centres lie inside it).  A wall's particle row lies l0/2
 behind its surface (on the side away from the fluid), so the first fluid row is one
 l0 from the wall row; the dummy rows follow at further steps of l0.  Walls are 2D
 polylines (a rectangle is a closed one); the particle arrays are (N, d).
@@ -11,9 +12,11 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .boundaries.shapes import (check_row, distance_to_segments, fmt, offset_polyline,
-                                points_along, wall_polyline)
+from .boundaries.shapes import (Polyline, check_curve, check_row, distance_to_segments,
+                                fmt, offset_polyline, outside_closed, points_along,
+                                wall_polyline)
 from .case import CaseError
+from .case.rules import fluid_bounds
 from .particles import DUMMY, FLUID, WALL
 from .stages.registry import get
 
@@ -29,6 +32,22 @@ def fluid_block(lower, upper, l0) -> np.ndarray:
         axes.append(lo + (np.arange(n) + 0.5) * l0)
     grids = np.meshgrid(*axes, indexing="ij")
     return np.column_stack([g.ravel() for g in grids])
+
+
+def fluid_region(b, l0) -> np.ndarray:
+    """The lattice points of a fluid region (a case's fluid entry)."""
+    lower, upper = fluid_bounds(b)
+    x = fluid_block(lower, upper, l0)
+    if b.type == "polygon":
+        # inside, and not on an edge (a lattice point on it belongs to neither side)
+        poly = Polyline(np.array(b.points, float), True)
+        on_edge = distance_to_segments(x, *poly.segments())[0] < 1e-9 * l0
+        x = x[~outside_closed(x, poly) & ~on_edge]
+    elif b.type == "ellipse":
+        x = x[(((x - np.array(b.centre)) / np.array(b.radii)) ** 2).sum(axis=1) <= 1.0]
+    if len(x) == 0:
+        raise ValueError("holds no lattice point (smaller than l0?)")
+    return x
 
 
 def _dedupe(x, l0, keep_first=0):
@@ -54,7 +73,7 @@ def generate(case):
     fluid = []
     for i, b in enumerate(case.fluid):
         try:
-            fluid.append(fluid_block(b.lower, b.upper, l0))
+            fluid.append(fluid_region(b, l0))
         except ValueError as e:
             raise CaseError(f"fluid[{i}]: {e}") from None
     xf = np.vstack(fluid)
@@ -69,23 +88,8 @@ def generate(case):
                         f"{fmt(xf[j])}")
     lines = [wall_polyline(w) for w in case.walls]
     for i, line in enumerate(lines):
-        a, b = line.segments()
-        d, seg = distance_to_segments(xf, a, b)
-        bad = d < (0.5 - case.particles.jitter) * l0 * (1 - 1e-6)
-        if bad.any():
-            j = int(np.argmax(bad))
-            raise CaseError(f"fluid[{owner[j]}]: overlaps walls[{i}]: a fluid particle at "
-                            f"{fmt(xf[j])} is {d[j]:.4g} m from the wall surface "
-                            f"(needs at least l0/2 = {0.5 * l0:.4g} m)")
-        # fluid on the wall's fluid side: (x - a) . outward normal < 0 at the nearest segment
-        side = np.einsum("ij,ij->i", xf - a[seg], line.outward_normals()[seg])
-        wrong = side > 0
-        if line.closed:
-            wrong = line.dry_closed(xf)
-        if wrong.any():
-            j = int(np.argmax(wrong))
-            raise CaseError(f"fluid[{owner[j]}]: lies behind walls[{i}] (fluid particle at "
-                            f"{fmt(xf[j])} is on the dry side of the wall surface)")
+        check_curve(line, i, l0)
+    xf, owner = _fit_walls(case, xf, owner, lines)
     nrows = 1 + get("wall_model", case.scheme.wall_model).dummy_rows(case.scheme)
     rows = [[] for _ in range(nrows)]
     tags = [[] for _ in range(nrows)]
@@ -115,3 +119,39 @@ def generate(case):
                         f"{fmt(xs[j])} falls outside the domain (leave "
                         f"{(case.scheme.dummy_rows + 1) * l0:.4g} m behind each wall)")
     return np.ascontiguousarray(xs), kind, wall
+
+
+def _fit_walls(case, xf, owner, lines):
+    """The fluid points without those behind a wall or closer than l0/2 to its surface in
+    the regions with fit_walls; in the others such a point is a case error."""
+    l0 = case.l0
+    fit = np.array([b.fit_walls for b in case.fluid])[owner]
+    drop = np.zeros(len(xf), bool)
+    for i, line in enumerate(lines):
+        a, b = line.segments()
+        d, seg = distance_to_segments(xf, a, b)
+        near = d < (0.5 - case.particles.jitter) * l0 * (1 - 1e-6)
+        # fluid on the wall's fluid side: (x - a) . outward normal < 0 at the nearest segment
+        if line.closed:
+            wrong = line.dry_closed(xf)
+        else:
+            wrong = np.einsum("ij,ij->i", xf - a[seg], line.outward_normals()[seg]) > 0
+        bad = near & ~fit
+        if bad.any():
+            j = int(np.argmax(bad))
+            raise CaseError(f"fluid[{owner[j]}]: overlaps walls[{i}]: a fluid particle at "
+                            f"{fmt(xf[j])} is {d[j]:.4g} m from the wall surface "
+                            f"(needs at least l0/2 = {0.5 * l0:.4g} m; or set "
+                            f"fluid[{owner[j]}].fit_walls)")
+        bad = wrong & ~fit
+        if bad.any():
+            j = int(np.argmax(bad))
+            raise CaseError(f"fluid[{owner[j]}]: lies behind walls[{i}] (fluid particle at "
+                            f"{fmt(xf[j])} is on the dry side of the wall surface; or set "
+                            f"fluid[{owner[j]}].fit_walls)")
+        drop |= near | wrong
+    for k in np.unique(owner):
+        if (owner == k).any() and (drop[owner == k]).all():
+            raise CaseError(f"fluid[{k}]: every lattice point lies behind or within l0/2 "
+                            "of a wall")
+    return xf[~drop], owner[~drop]

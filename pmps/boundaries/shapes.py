@@ -2,11 +2,14 @@
 of particles behind it, and distances to it.
 
 A wall type of the case file (``walls[k].type``) is a function in :data:`SHAPES` that turns
-the wall's entry into a :class:`Polyline` oriented with the fluid on the left; arcs,
-profiles and triangulated surfaces will be more entries there.
+the wall's entry into a :class:`Polyline` oriented with the fluid on the left.  Curved
+walls (arcs, the WES crest, CSV profiles: :mod:`.curves`) are dense chains of short
+segments; a vertex where the chain turns by more than :data:`CORNER` is a corner, and the
+particle rows are placed by arc length along the smooth runs between corners.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -14,6 +17,11 @@ import numba
 import numpy as np
 
 from ..case import CaseError
+from . import curves
+
+# a vertex where the wall turns by more than this is a corner: the rows keep a particle on
+# it; gentler turns (the samples of a curve) are passed through by arc length
+CORNER = math.radians(15.0)
 
 
 @dataclass(frozen=True)
@@ -26,6 +34,19 @@ class Polyline:
         p = self.points
         q = np.vstack([p, p[:1]]) if self.closed else p
         return q[:-1], q[1:]
+
+    @cached_property
+    def corners(self):
+        """Per vertex: True where the line turns by more than CORNER (an open line's two
+        ends count as corners)."""
+        a, b = self.segments()
+        t = (b - a) / np.linalg.norm(b - a, axis=1)[:, None]
+        before = np.roll(t, 1, axis=0)               # the segment ending at each vertex
+        turn = np.arccos(np.clip(np.einsum("ij,ij->i", before, t), -1.0, 1.0))
+        if not self.closed:
+            turn = np.append(turn, np.pi)             # the last point
+            turn[0] = np.pi
+        return turn > CORNER
 
     def outward_normals(self):
         a, b = self.segments()
@@ -63,8 +84,30 @@ def _polyline(w) -> Polyline:
     return Polyline(pts, closed)
 
 
+def _arc(w) -> Polyline:
+    c = np.asarray(w.centre, float)
+    a0, a1 = (math.radians(a) for a in w.angles)
+    start = c + w.radius * np.array([math.cos(a0), math.sin(a0)])
+    pts = np.vstack([start, curves.arc_points(start, c, a1 - a0)])
+    return _oriented(pts, w.fluid_side, closed=abs(abs(a1 - a0) - 2 * math.pi) < 1e-9)
+
+
+def _path(w) -> Polyline:
+    pts = curves.path_points(w.start, w.path)      # (csv files are absolute once loaded)
+    closed = len(pts) > 2 and np.linalg.norm(pts[-1] - pts[0]) < 1e-12
+    return _oriented(pts, w.fluid_side, closed)
+
+
+def _oriented(pts, fluid_side, closed):
+    if closed and np.linalg.norm(pts[0] - pts[-1]) < 1e-12:
+        pts = pts[:-1]
+    if fluid_side == "right":
+        pts = pts[::-1].copy()
+    return Polyline(np.ascontiguousarray(pts), closed)
+
+
 # walls[k].type -> the wall's surface
-SHAPES = {"rectangle": _rectangle, "polyline": _polyline}
+SHAPES = {"rectangle": _rectangle, "polyline": _polyline, "arc": _arc, "path": _path}
 
 
 def wall_polyline(w) -> Polyline:
@@ -93,33 +136,59 @@ def offset_polyline(line: Polyline, s: float) -> Polyline:
 
 
 def points_along(line: Polyline, l0: float) -> np.ndarray:
-    """Points along every segment, segment ends included once.
+    """Points along the line at spacing close to l0, placed by arc length along each run
+    of segments between two corners (:attr:`Polyline.corners`), corners included once.
 
-    A segment between two joints gets round(L/l0) equal intervals (close to l0).  A
-    segment that ends free (an open polyline's first or last) gets exact steps of l0
-    from its joint, so the rows of a tank's side wall stay on the fluid lattice; it
-    stops at the last step that fits before the free end.
+    A run between two corners gets round(L/l0) equal intervals.  A run that ends free (an
+    open line's first or last) gets exact steps of l0 from its corner, so the rows of a
+    tank's side wall stay on the fluid lattice; it stops at the last step that fits
+    before the free end.  A closed line without corners (a circle) is one run.
     """
-    a, b = line.segments()
-    nseg = len(a)
     pts = []
-    for k, (pa, pb) in enumerate(zip(a, b)):
-        length = float(np.linalg.norm(pb - pa))
-        free_start = (not line.closed) and k == 0
-        free_end = (not line.closed) and k == nseg - 1
+    for run, free_start, free_end in _runs(line):
+        seg = np.linalg.norm(np.diff(run, axis=0), axis=1)
+        length = float(seg.sum())
         if free_start and not free_end:
-            # measure from the joint at pb back towards the free end pa
+            # measure from the corner at the run's end back towards the free end
             n = int(np.floor(length / l0 + 1e-6))
-            t = 1.0 - np.arange(n, 0, -1) * l0 / length     # excludes the joint itself
+            t = 1.0 - np.arange(n, 0, -1) * l0 / length     # excludes the corner itself
             t = t[t >= -1e-9]
         elif free_end:
             n = int(np.floor(length / l0 + 1e-6))
-            t = np.arange(n + 1) * l0 / length              # from the joint (or first point)
+            t = np.arange(n + 1) * l0 / length              # from the corner (or first point)
         else:
             n = max(1, int(round(length / l0)))
             t = np.arange(n) / n
-        pts.append(pa[None, :] + t[:, None] * (pb - pa)[None, :])
+        pts.append(_at_fraction(run, seg, t))
     return np.vstack(pts)
+
+
+def _runs(line: Polyline):
+    """(vertices (k, 2), free start, free end) of each run between corners, in order."""
+    p, corner = line.points, line.corners
+    if line.closed:
+        idx = np.flatnonzero(corner)
+        if len(idx) == 0:
+            yield np.vstack([p, p[:1]]), False, False
+            return
+        q = np.vstack([p[idx[0]:], p[:idx[0] + 1]])       # from the first corner round
+        cut = np.append(idx - idx[0], len(p))
+        for i0, i1 in zip(cut[:-1], cut[1:]):
+            yield q[i0:i1 + 1], False, False
+        return
+    cut = np.flatnonzero(corner)                         # includes both ends
+    for k, (i0, i1) in enumerate(zip(cut[:-1], cut[1:])):
+        yield p[i0:i1 + 1], k == 0, k == len(cut) - 2
+
+
+def _at_fraction(run, seg, t):
+    """Points at fractions t of the run's arc length (a single segment: pa + t (pb - pa))."""
+    if len(seg) == 1:
+        return run[0][None, :] + t[:, None] * (run[1] - run[0])[None, :]
+    cum = np.concatenate([[0.0], np.cumsum(seg)]) / seg.sum()
+    k = np.clip(np.searchsorted(cum, t, side="right") - 1, 0, len(seg) - 1)
+    local = (t - cum[k]) / (cum[k + 1] - cum[k])
+    return run[k] + local[:, None] * (run[k + 1] - run[k])
 
 
 def check_row(line: Polyline, row: Polyline, i, s, dummy):
@@ -137,6 +206,47 @@ def check_row(line: Polyline, row: Polyline, i, s, dummy):
         raise CaseError(f"walls[{i}]: too thin near {fmt(0.5 * (a[k] + b[k]))}: {what} "
                         f"{s:.4g} m behind the surface, so the solid must be more than "
                         f"{2 * s:.4g} m across there; make it wider or {fix}")
+
+
+def check_curve(line: Polyline, i, l0):
+    """A wall the particle rows can follow: it does not cross itself, and between corners
+    it bends no tighter than a radius of l0 (spacing l0 along a tighter curve cannot
+    represent it)."""
+    a, b = line.segments()
+    m = len(a)
+    for k in range(m - 2):
+        # segments after k and not adjacent to it (a closed line's last touches its first)
+        js = np.arange(k + 2, m - 1 if (line.closed and k == 0) else m)
+        if len(js) and _crossing(a[k], b[k], a[js], b[js]).any():
+            j = int(js[np.argmax(_crossing(a[k], b[k], a[js], b[js]))])
+            raise CaseError(f"walls[{i}]: the wall crosses itself near {fmt(a[k])} and "
+                            f"{fmt(a[j])}")
+    seg = np.linalg.norm(b - a, axis=1)
+    t = (b - a) / seg[:, None]
+    # at vertex v, between the segments v - 1 and v (an open line's ends have no turn)
+    turn = np.arccos(np.clip(np.einsum("ij,ij->i", np.roll(t, 1, axis=0), t), -1.0, 1.0))
+    span = 0.5 * (np.roll(seg, 1) + seg)
+    corner = line.corners[:m]
+    if not line.closed:
+        turn[0] = 0.0
+    radius = np.where(~corner & (turn > 1e-9), span / np.maximum(turn, 1e-300), np.inf)
+    if (radius < l0).any():
+        k = int(np.argmin(radius))
+        raise CaseError(f"walls[{i}]: bends with a radius of {radius[k]:.3g} m near "
+                        f"{fmt(line.points[k])}, tighter than l0 = {l0:.4g} m can follow: "
+                        "refine particles.l0, or make the bend a corner (a turn of more than "
+                        "15 degrees at one vertex)")
+
+
+def _crossing(p, q, a, b):
+    """Whether segment p-q properly crosses each segment a[j]-b[j] (touching ends do not
+    count)."""
+    def orient(u, v, w):
+        return (v[..., 0] - u[..., 0]) * (w[..., 1] - u[..., 1]) - \
+               (v[..., 1] - u[..., 1]) * (w[..., 0] - u[..., 0])
+    d1, d2 = orient(a, b, p), orient(a, b, q)
+    d3, d4 = orient(p, q, a), orient(p, q, b)
+    return (d1 * d2 < 0) & (d3 * d4 < 0)
 
 
 def distance_to_segments(x: np.ndarray, a: np.ndarray, b: np.ndarray):

@@ -32,7 +32,8 @@ REQUIRED = _Required()   # the default of a key a case file must give
 # ---------------------------------------------------------------------------
 # Leaf types.  Plain ones are names: 'float', 'float+' (> 0), 'float0+' (>= 0), 'fraction'
 # (0 < x <= 1), 'int+', 'int0+', 'bool', 'str', 'vector' (d numbers), 'points' (a list of
-# vectors), 'map' (str -> scalar).  Choices are Choice (fixed values) or Stage (the names
+# vectors), 'pair' (two numbers), 'path' (the pieces of a path wall, :mod:`.pieces`),
+# 'map' (str -> scalar).  Choices are Choice (fixed values) or Stage (the names
 # registered in a stage family, looked up when a case is validated).
 # ---------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -58,7 +59,8 @@ def choice(*options) -> Choice:
 
 TYPE_NAMES = {"float+": "number > 0", "float0+": "number >= 0", "fraction": "number in (0,1]",
               "int+": "integer >= 1", "int0+": "integer >= 0", "vector": "list of d numbers",
-              "points": "list of points", "map": "mapping"}
+              "points": "list of points", "pair": "two numbers", "path": "list of pieces",
+              "map": "mapping"}
 
 
 def type_name(typ) -> str:
@@ -203,6 +205,13 @@ def check_leaf(path, typ, v, dim):
         if dim is not None and len(v) != dim:
             fail(f"a list of {dim} numbers (the dimension of domain)")
         return tuple(float(c) for c in v)
+    if typ == "pair":
+        if not isinstance(v, (list, tuple)) or len(v) != 2 or not all(_is_number(c) for c in v):
+            fail("two numbers")
+        return tuple(float(c) for c in v)
+    if typ == "path":
+        from .pieces import check_path
+        return check_path(path, v, dim, check_leaf)
     if typ == "points":
         if not isinstance(v, (list, tuple)) or len(v) < 2:
             fail("a list of at least two points")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import os
 
 import yaml
 
@@ -87,7 +88,8 @@ def build(raw, source_file=None) -> Case:
         if k not in top:
             raise CaseError(f"{k}: unknown key (expected one of: " + ", ".join(top) + ")")
     preset = _preset(raw)
-    c, dim = {}, None
+    # base_dir: where files a case names (CSV curves) are looked up
+    c, dim = {"base_dir": os.path.dirname(os.path.abspath(source_file)) if source_file else None}, None
     for name, spec in top.items():
         if isinstance(spec, Key):   # a top-level key given as null is not left out
             if name not in raw and spec.default is REQUIRED:

@@ -3,12 +3,13 @@ band_axis, parallel.axis) and checks one key alone cannot make (shapes, boxes in
 domain, unique column names).
 
 The loader validates the sections in declaration order and, after each, runs its rule
-on ``c``: the validated sections so far, as mappings (lists of mappings for fluid, walls,
+on ``c``: the validated sections so far (and ``base_dir``, the case file's directory), as mappings (lists of mappings for fluid, walls,
 probes, monitors) the rule may fill in.  :func:`finish` runs after the last section.
 """
 from __future__ import annotations
 
 import math
+import os
 
 from .keys import CaseError
 
@@ -39,40 +40,96 @@ def _domain(c):
         raise CaseError("domain.upper: expected every component above domain.lower")
 
 
+# fluid[k].type -> the keys it needs; the other shape keys must be left out
+FLUID_KEYS = {"box": ("lower", "upper"), "polygon": ("points",), "ellipse": ("centre", "radii")}
+
+
 @rule("fluid")
 def _fluid(c):
     if not c["fluid"]:
-        raise CaseError("fluid: expected at least one block of fluid")
+        raise CaseError("fluid: expected at least one region of fluid")
+    shape_keys = sorted({k for keys in FLUID_KEYS.values() for k in keys})
     for i, b in enumerate(c["fluid"]):
-        if not all(u > l for l, u in zip(b["lower"], b["upper"])):
-            raise CaseError(f"fluid[{i}].upper: expected every component above fluid[{i}].lower")
+        path = f"fluid[{i}]"
+        need = FLUID_KEYS[b["type"]]
+        for k in need:
+            if b[k] is None:
+                raise CaseError(f"{path}.{k}: missing (required for type {b['type']})")
+        for k in shape_keys:
+            if k not in need and b[k] is not None:
+                raise CaseError(f"{path}.{k}: not used by type {b['type']}")
+        if b["type"] == "box" and not all(u > l for l, u in zip(b["lower"], b["upper"])):
+            raise CaseError(f"{path}.upper: expected every component above {path}.lower")
+        if b["type"] == "polygon" and len(b["points"]) < 3:
+            raise CaseError(f"{path}.points: expected at least three vertices")
+        if b["type"] == "ellipse" and not all(r > 0 for r in b["radii"]):
+            raise CaseError(f"{path}.radii: expected positive semi-axes, got {list(b['radii'])}")
+
+
+def fluid_bounds(b):
+    """The bounding box (lower, upper) of a fluid region (a validated mapping or section)."""
+    get = b.get if isinstance(b, dict) else (lambda k: getattr(b, k))
+    if get("type") == "box":
+        return tuple(get("lower")), tuple(get("upper"))
+    if get("type") == "polygon":
+        pts = get("points")
+        return tuple(map(min, zip(*pts))), tuple(map(max, zip(*pts)))
+    c, r = get("centre"), get("radii")
+    return tuple(a - b for a, b in zip(c, r)), tuple(a + b for a, b in zip(c, r))
+
+
+# walls[k].type -> the keys it needs; the other geometry keys must be left out
+WALL_KEYS = {"rectangle": ("lower", "upper"), "polyline": ("points",),
+             "arc": ("centre", "radius", "angles"), "path": ("start", "path")}
 
 
 @rule("walls")
 def _walls(c):
     dim = dimension(c)
+    geometry_keys = sorted({k for keys in WALL_KEYS.values() for k in keys})
     for i, w in enumerate(c["walls"]):
         path = f"walls[{i}]"
         if dim != 2:
             raise CaseError(f"{path}: walls are two-dimensional for now (domain has {dim} axes)")
+        need = WALL_KEYS[w["type"]]
+        for k in need:
+            if w[k] is None:
+                raise CaseError(f"{path}.{k}: missing (required for type {w['type']})")
+        for k in geometry_keys:
+            if k not in need and w[k] is not None:
+                raise CaseError(f"{path}.{k}: not used by type {w['type']}")
         if w["type"] == "rectangle":
-            for k in ("lower", "upper"):
-                if w[k] is None:
-                    raise CaseError(f"{path}.{k}: missing (required for type rectangle)")
-            if w["points"] is not None:
-                raise CaseError(f"{path}.points: not used by type rectangle")
             if not all(u > l for l, u in zip(w["lower"], w["upper"])):
                 raise CaseError(f"{path}.upper: expected every component above {path}.lower")
-        else:
-            if w["points"] is None:
-                raise CaseError(f"{path}.points: missing (required for type polyline)")
-            for k in ("lower", "upper"):
-                if w[k] is not None:
-                    raise CaseError(f"{path}.{k}: not used by type polyline")
+        elif w["type"] == "polyline":
             pts = w["points"]
             for k in range(len(pts) - 1):
                 if all(abs(a - b) < 1e-12 for a, b in zip(pts[k], pts[k + 1])):
                     raise CaseError(f"{path}.points[{k + 1}]: repeats the point before it")
+        elif w["type"] == "arc":
+            a0, a1 = w["angles"]
+            if not 0.0 < abs(a1 - a0) <= 360.0:
+                raise CaseError(f"{path}.angles: expected two angles 0 to 360 degrees apart, "
+                                f"got {list(w['angles'])}")
+        else:
+            w["path"] = tuple(_resolved(piece, f"{path}.path[{k}]", c.get("base_dir"))
+                              for k, piece in enumerate(w["path"]))
+
+
+def _resolved(piece, where, base_dir):
+    """A csv piece with its file made absolute (relative to the case file) and readable,
+    so the run directory's case.yaml runs from anywhere."""
+    if "csv" not in piece:
+        return piece
+    spec = dict(piece["csv"])
+    file = os.path.expanduser(spec["file"])
+    if not os.path.isabs(file):
+        file = os.path.join(base_dir or ".", file)
+    file = os.path.abspath(file)
+    if not os.path.isfile(file) or not os.access(file, os.R_OK):
+        raise CaseError(f"{where}.csv.file: cannot read {spec['file']!r} (looked for {file})")
+    spec["file"] = file
+    return {"csv": spec}
 
 
 @rule("physics")
@@ -160,9 +217,10 @@ def _parallel(c):
 def finish(c):
     """The rules run once every section is validated."""
     for i, b in enumerate(c["fluid"]):
-        if not (inside(b["lower"], c["domain"]) and inside(b["upper"], c["domain"])):
-            raise CaseError(f"fluid[{i}]: block {list(b['lower'])}..{list(b['upper'])} "
-                            "extends outside the domain")
+        lo, hi = fluid_bounds(b)
+        if not (inside(lo, c["domain"]) and inside(hi, c["domain"])):
+            raise CaseError(f"fluid[{i}]: region {list(lo)}..{list(hi)} extends outside "
+                            "the domain")
 
 
 def inside(p, box, tol=1e-12):

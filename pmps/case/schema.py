@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .keys import REQUIRED, Stage, below, choice, key, plain, section
+from .pieces import DOC as PIECES_DOC
 from .presets import PRESETS
 
 
@@ -35,33 +36,57 @@ class Particles:
 
 @dataclass(frozen=True)
 class Fluid:
-    """Blocks of fluid at rest at t = 0."""
-    lower: tuple = key("vector", REQUIRED, "Lower corner of a block of water.", "m")
-    upper: tuple = key("vector", REQUIRED, "Upper corner of the block. The block is filled "
-                       "from its lower corner with a square lattice of spacing l0 whose "
-                       "particles sit at cell centres (l0/2 inside each face): floor(L/l0) "
-                       "particles along a side of length L, so a side that is not a whole "
-                       "number of l0 is filled short of its upper face.", "m")
+    """Regions of fluid at rest at t = 0, each filled with a square lattice of spacing l0
+    whose particles sit at cell centres from the region's lower corner (of its bounding
+    box): floor(L/l0) particles along a side of length L, so a side that is not a whole
+    number of l0 is filled short of its upper face."""
+    type: str = key(choice("box", "polygon", "ellipse"), "box", "box: lower..upper; "
+                    "polygon: the lattice points inside points; ellipse: those inside the "
+                    "ellipse of centre and radii.")
+    lower: tuple | None = key("vector", None, "box: lower corner of the block of water.", "m")
+    upper: tuple | None = key("vector", None, "box: upper corner of the block.", "m")
+    points: tuple | None = key("points", None, "polygon: its vertices (at least three, in "
+                               "either order).", "m")
+    centre: tuple | None = key("vector", None, "ellipse: its centre.", "m")
+    radii: tuple | None = key("vector", None, "ellipse: its semi-axes along each axis.", "m")
+    fit_walls: bool = key("bool", False, "Leave out the lattice points behind a wall or "
+                          "closer than l0/2 to a wall surface, so a region may overlap solids "
+                          "(a reservoir behind a curved weir, water around an obstacle: fill "
+                          "up to the water level and let the walls cut it); false: such an "
+                          "overlap is a case error.")
 
 
 @dataclass(frozen=True)
 class Wall:
     """Walls. The coordinates are the physical wall surface; pmps places one row of wall
     particles l0/2 behind it (so the first fluid row, l0/2 in front, is l0 away) and, for
-    the dummy wall model, rows of dummy particles behind that. A closed polyline is a
-    container (fluid inside) or, with the fluid on its outside, an obstacle; an obstacle
-    must be more than l0 across (more than (2 dummy_rows + 1) l0 with dummy rows), or its
-    rows would turn inside out (a case error)."""
-    type: str = key(choice("rectangle", "polyline"), REQUIRED,
+    the dummy wall model, rows of dummy particles behind that. Along a wall the particles
+    are spaced by arc length: a vertex where the wall turns by more than 15 degrees is a
+    corner and keeps a particle; curves are followed smoothly between corners. A closed
+    wall is a container (fluid inside) or, with the fluid on its outside, an obstacle; an
+    obstacle must be more than l0 across (more than (2 dummy_rows + 1) l0 with dummy rows),
+    and a curve must not bend tighter than a radius of l0, or the rows would turn inside out
+    (a case error)."""
+    type: str = key(choice("rectangle", "polyline", "arc", "path"), REQUIRED,
                     "rectangle: a box with the fluid inside; polyline: an open or closed "
-                    "chain of straight segments.")
+                    "chain of straight segments; arc: a circular arc (a circle at 360 "
+                    "degrees); path: a chain of lines, arcs, the WES ogee crest and CSV "
+                    "curves (see path).")
     lower: tuple | None = key("vector", None, "rectangle: lower corner of the wall surface.", "m")
     upper: tuple | None = key("vector", None, "rectangle: upper corner of the wall surface.", "m")
     open_top: bool = key("bool", False, "rectangle: leave the top side out (an open tank).")
     points: tuple | None = key("points", None, "polyline: the vertices (at least two) of the "
                                "wall surface.", "m")
-    fluid_side: str = key(choice("left", "right"), "left", "polyline: the side of the "
-                          "direction of travel on which the fluid lies.")
+    centre: tuple | None = key("vector", None, "arc: centre of the circle.", "m")
+    radius: float | None = key("float+", None, "arc: radius of the wall surface.", "m")
+    angles: tuple | None = key("pair", None, "arc: where the arc starts and ends, counter-"
+                               "clockwise from the +x axis (travel from the first to the "
+                               "second: [180, 360] is the lower half travelled "
+                               "counter-clockwise).", "degrees")
+    start: tuple | None = key("vector", None, "path: the first point of the wall surface.", "m")
+    path: tuple | None = key("path", None, PIECES_DOC)
+    fluid_side: str = key(choice("left", "right"), "left", "polyline, arc and path: the side "
+                          "of the direction of travel on which the fluid lies.")
     beta: float = key("fraction", 0.5, "single_layer walls: an active wall particle of this "
                       "wall is a surface (P = 0) particle when n* < beta n0 (eq. 29).")
 
