@@ -134,3 +134,32 @@ def high_pass_rms(t, v, window):
     hi = np.searchsorted(t, t + window / 2, side="right")
     mean = (c[hi] - c[lo]) / np.maximum(hi - lo, 1)
     return float(np.sqrt(np.mean((v - mean) ** 2)))
+
+
+def water_level(frame, l0):
+    """The free surface's elevation in a frame of still water [m]: the median over the
+    lattice columns of the highest fluid particle, plus l0/2 (the half-cell above it)."""
+    x = frame["position"][is_fluid(frame["kind"])]
+    cols = np.round(x[:, 0] / l0).astype(np.int64)
+    order = np.lexsort((x[:, -1], cols))
+    last = np.r_[np.flatnonzero(np.diff(cols[order])), len(order) - 1]
+    return float(np.median(x[order[last], -1])) + 0.5 * l0
+
+
+def wall_hydrostatic(frame, l0, rho=1000.0, g=9.81, min_depth=0.0):
+    """Wall particles of still water against rho g (depth), depth = water_level - y: a
+    dict with ``level`` [m], ``count`` (wall particles deeper than ``min_depth``),
+    ``worst`` (the largest |P / rho g depth - 1| among them), ``worst_at`` (its position),
+    ``worst_depth`` [m] and ``max_dev`` (the largest |P - rho g depth| / rho g H, H the
+    deepest wall particle's depth)."""
+    from .particles import is_wall_row
+    level = water_level(frame, l0)
+    x, p = frame["position"], frame["pressure"]
+    w = is_wall_row(frame["kind"]) & (level - x[:, -1] > min_depth)
+    depth = level - x[w, -1]
+    ref = rho * g * depth
+    rel = p[w] / ref - 1.0
+    j = int(np.argmax(np.abs(rel)))
+    return {"level": level, "count": int(w.sum()), "worst": float(abs(rel[j])),
+            "worst_at": x[w][j].tolist(), "worst_depth": float(depth[j]),
+            "max_dev": float(np.abs(p[w] - ref).max() / (rho * g * depth.max()))}

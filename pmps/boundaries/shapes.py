@@ -116,7 +116,10 @@ def wall_polyline(w) -> Polyline:
 
 
 def offset_polyline(line: Polyline, s: float) -> Polyline:
-    """The polyline moved a distance s away from the fluid, with mitred joints."""
+    """The polyline moved a distance s away from the fluid, with mitred joints.  Where
+    the offset is on the inside of a turn, the short segments a mitre overruns (the
+    samples of a curve just after a corner) would run backwards: they are cut out and
+    their neighbours joined where they meet."""
     p = line.points
     nrm = line.outward_normals()
     nseg = len(nrm)
@@ -132,7 +135,47 @@ def offset_polyline(line: Polyline, s: float) -> Polyline:
             n1, n2 = nrm[before], nrm[after]
             m = (n1 + n2) / (1.0 + float(n1 @ n2))
         out[v] = p[v] + s * m
-    return Polyline(out, line.closed)
+    a, b = line.segments()
+    return _untangled(out, b - a, line.closed)
+
+
+def _untangled(q, along, closed):
+    """The chain q without the runs of segments that point against the surface's
+    direction ``along`` (one per segment), each run replaced by the meeting point of the
+    segments on either side.  Runs at an open end, or over half the chain (a solid too
+    thin for the offset), are left for :func:`check_row` to report."""
+    while True:
+        seg = (np.vstack([q, q[:1]]) if closed else q)
+        seg = seg[1:] - seg[:-1]
+        back = np.einsum("ij,ij->i", seg, along) <= 0.0
+        m = len(seg)
+        if not back.any() or back.sum() > m // 2:
+            break
+        if closed:
+            # start the chain where two forward segments meet, so no run wraps round
+            ok = np.flatnonzero(~back & ~np.roll(back, 1))
+            if len(ok) == 0:
+                break
+            q, along, back, seg = (np.roll(v, -ok[0], axis=0) for v in (q, along, back, seg))
+        k0 = int(np.argmax(back))
+        k1 = k0
+        while k1 + 1 < m and back[k1 + 1]:
+            k1 += 1
+        if k0 == 0 or k1 == m - 1:           # at an open end
+            break
+        meet = _meet(q[k0 - 1], seg[k0 - 1], q[k1 + 1], seg[k1 + 1])
+        q = np.vstack([q[:k0], meet[None, :], q[k1 + 2:]])
+        along = np.delete(along, np.arange(k0, k1 + 1), axis=0)
+    return Polyline(q, closed)
+
+
+def _meet(p, d, q, e):
+    """Where the line p + t d meets the line q + u e (the midpoint when parallel)."""
+    den = d[0] * e[1] - d[1] * e[0]
+    if abs(den) < 1e-14 * float(np.linalg.norm(d) * np.linalg.norm(e)):
+        return 0.5 * (p + d + q)
+    t = ((q[0] - p[0]) * e[1] - (q[1] - p[1]) * e[0]) / den
+    return p + t * d
 
 
 def points_along(line: Polyline, l0: float) -> np.ndarray:
@@ -194,16 +237,21 @@ def _at_fraction(run, seg, t):
 def check_row(line: Polyline, row: Polyline, i, s, dummy):
     """A row of particles s behind the wall surface exists only where the solid is more
     than 2 s across: the offset turns a segment back on itself (a closed obstacle thinner
-    than that, a notch narrower) and would put particles on the fluid side."""
+    than that, a notch narrower) and would put particles on the fluid side.  Checked on
+    the row: every vertex at least s from the surface, every segment running with the
+    surface segment nearest to it."""
     a, b = line.segments()
     ra, rb = row.segments()
-    back = np.einsum("ij,ij->i", rb - ra, b - a) <= 0.0
-    if back.any():
-        k = int(np.argmax(back))
+    d, _ = distance_to_segments(row.points, a, b)
+    _, near = distance_to_segments(0.5 * (ra + rb), a, b)
+    back = np.einsum("ij,ij->i", rb - ra, (b - a)[near]) <= 0.0
+    close = d < s * (1 - 1e-6)
+    if back.any() or close.any():
+        where = ra[int(np.argmax(back))] if back.any() else row.points[int(np.argmax(close))]
         what = ("its dummy rows reach" if dummy else "its wall particle row lies")
         fix = ("use fewer scheme.dummy_rows or the single-layer wall model" if dummy
                else "refine particles.l0")
-        raise CaseError(f"walls[{i}]: too thin near {fmt(0.5 * (a[k] + b[k]))}: {what} "
+        raise CaseError(f"walls[{i}]: too thin near {fmt(where)}: {what} "
                         f"{s:.4g} m behind the surface, so the solid must be more than "
                         f"{2 * s:.4g} m across there; make it wider or {fix}")
 
