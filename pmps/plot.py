@@ -5,7 +5,12 @@
 - ``<monitor>.png``: each monitor whose case names reference data, in the reference's
   dimensionless form with the data overlaid (surge front against Martin & Moyce);
 - ``snapshot_<run>_t<time>.png``: particles coloured by pressure at chosen times
-  (the paper's Fig. 6), walls grey.
+  (the paper's Fig. 6), walls grey;
+- for a case with curved walls (arc or path): ``surface_<run>.png``, the free surface
+  (the top of the water along x, mean and range over the last third of the frames)
+  against the walls, a spillway's nappe over its crest; ``wall_pressure_<run>.png``, the
+  wall particles' pressure along each curved wall over the same frames, beside
+  rho g (level - y) of still water.
 """
 from __future__ import annotations
 
@@ -14,7 +19,8 @@ import os
 import numpy as np
 import yaml
 
-from .analysis import read_probes
+from .analysis import read_probes, water_level
+from .case.rules import fluid_bounds
 from .io.hdf5 import read_frames
 from .particles import is_fluid
 from .references import REFERENCES
@@ -113,7 +119,7 @@ def plot_snapshots(run_dir, out, times, vmax=None):
     case = load_case(run_dir)
     rho = case["physics"]["density"]
     g = float(np.linalg.norm(case["physics"]["gravity"])) or 9.81
-    fluid_y = [b["upper"][-1] - b["lower"][-1] for b in case["fluid"]]
+    fluid_y = [hi[-1] - lo[-1] for lo, hi in map(fluid_bounds, case["fluid"])]
     scale = vmax or rho * g * max(fluid_y)
     paths = []
     # the frame nearest each time, each frame once
@@ -144,6 +150,113 @@ def plot_snapshots(run_dir, out, times, vmax=None):
     return paths
 
 
+def _late_frames(run_dir):
+    """The frames of the last third of the run (at least the last one)."""
+    frames = read_frames(os.path.join(run_dir, "state.h5"))
+    t_end = frames[-1]["time"]
+    return [f for f in frames if f["time"] >= 2.0 / 3.0 * t_end] or frames[-1:]
+
+
+def _curved_walls(case):
+    return [i for i, w in enumerate(case.get("walls", [])) if w["type"] in ("arc", "path")]
+
+
+def plot_surface(run_dir, out):
+    """The water's top along x against the walls (cases with curved walls)."""
+    case = load_case(run_dir)
+    if not _curved_walls(case):
+        return None
+    plt = _plt()
+    l0 = case["particles"]["l0"]
+    frames = _late_frames(run_dir)
+    tops = []
+    for f in frames:
+        x = f["position"][is_fluid(f["kind"])]
+        col = np.round(x[:, 0] / l0).astype(np.int64)
+        top = {}
+        for c, y in zip(col, x[:, -1]):
+            top[c] = max(top.get(c, -np.inf), y)
+        tops.append(top)
+    cols = sorted(set().union(*tops))
+    xs = np.array(cols) * l0
+    ys = np.array([[t.get(c, np.nan) for c in cols] for t in tops]) + 0.5 * l0
+    f = frames[-1]
+    walls = ~is_fluid(f["kind"])
+    lo, hi = f["position"].min(axis=0), f["position"].max(axis=0)
+    span = np.maximum(hi - lo, 1e-12)
+    fig, ax = plt.subplots(figsize=(float(np.clip(4.0 * span[0] / span[-1] + 1.5, 6, 14)), 4.5))
+    ax.plot(f["position"][walls, 0], f["position"][walls, 1], "s", ms=1.5, c="0.4",
+            label="wall particles")
+    ax.fill_between(xs, np.nanmin(ys, axis=0), np.nanmax(ys, axis=0), color="C0", alpha=0.3,
+                    lw=0, label="range")
+    ax.plot(xs, np.nanmean(ys, axis=0), c="C0", lw=1.2,
+            label=f"water top + l0/2, mean of {len(frames)} frames, t >= {frames[0]['time']:.2f} s")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("elevation [m]")
+    ax.set_title(run_label(run_dir))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    name = os.path.basename(os.path.normpath(run_dir))
+    return _save(fig, out, f"surface_{name}.png")
+
+
+def plot_wall_pressure(run_dir, out):
+    """The pressure along each curved wall (mean and range over the late frames)."""
+    case = load_case(run_dir)
+    curved = _curved_walls(case)
+    if not curved:
+        return None
+    from .particles import is_wall_row
+    plt = _plt()
+    l0 = case["particles"]["l0"]
+    rho = case["physics"]["density"]
+    g = float(np.linalg.norm(case["physics"]["gravity"])) or 9.81
+    frames = _late_frames(run_dir)
+    owner = _wall_index(case, l0)
+    fig, axes = plt.subplots(len(curved), 1, figsize=(8, 3.6 * len(curved)), squeeze=False)
+    for ax, i in zip(axes[:, 0], curved):
+        ps, xw = [], None
+        for f in frames:
+            w = is_wall_row(f["kind"]) & (owner(f) == i)
+            order = np.argsort(f["id"][w])           # ids run along the row
+            if xw is None:
+                xw = f["position"][w][order]
+            ps.append(f["pressure"][w][order])
+        p = np.array([q for q in ps if len(q) == len(xw)])
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xw, axis=0), axis=1))])
+        ax.fill_between(s, p.min(axis=0), p.max(axis=0), color="C0", alpha=0.3, lw=0,
+                        label="range")
+        ax.plot(s, p.mean(axis=0), c="C0", lw=1.2, label=f"mean of {len(p)} frames")
+        level = water_level(frames[-1], l0)
+        ax.plot(s, np.maximum(rho * g * (level - xw[:, -1]), 0.0), "k--", lw=0.8,
+                label=f"rho g (level - y), still water at {level:.4g} m")
+        ax.set_xlabel(f"distance along walls[{i}] from its first particle {np.round(xw[0], 4).tolist()} [m]")
+        ax.set_ylabel("wall pressure [Pa]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[0, 0].set_title(f"{run_label(run_dir)}, t >= {frames[0]['time']:.2f} s")
+    name = os.path.basename(os.path.normpath(run_dir))
+    return _save(fig, out, f"wall_pressure_{name}.png")
+
+
+def _wall_index(case, l0):
+    """f(frame) -> which wall entry each particle of a frame belongs to (-1: fluid), by
+    the case's generated rows (frames do not store it; walls do not move)."""
+    from scipy.spatial import cKDTree
+    from .case import from_dict
+    from .geometry import generate
+    x, _, wall = generate(from_dict(case))
+    tree = cKDTree(x)
+
+    def owner(frame):
+        d, j = tree.query(frame["position"])
+        out = np.where(d < 1e-6 * l0, wall[j], -1)
+        out[is_fluid(frame["kind"])] = -1
+        return out
+    return owner
+
+
 def main(argv):
     import argparse
     ap = argparse.ArgumentParser(prog="pmps plot", description=__doc__.split("\n")[0])
@@ -167,6 +280,7 @@ def main(argv):
     written = [plot_histories(args.runs, out)] + plot_references(args.runs, out)
     for r in args.runs:
         written += plot_snapshots(r, out, times)
+        written += [plot_surface(r, out), plot_wall_pressure(r, out)]
     for p in written:
         if p:
             print(p)

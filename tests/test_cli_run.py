@@ -27,8 +27,22 @@ def test_run_then_plot(tmp_path):
     pngs = sorted(p.name for p in out.glob("*.png"))
     assert "probes.png" in pngs and "front.png" in pngs and "height.png" in pngs
     assert sum(n.startswith("snapshot_") for n in pngs) == 2
+    assert not any(n.startswith(("surface_", "wall_pressure_")) for n in pngs)
     for n in pngs:
         assert (out / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_curved_wall_run_plots_its_surface_and_wall_pressure(tmp_path):
+    """A case with a curved wall (the U-tank at 20 mm, a few steps) gets the surface and
+    wall-pressure plots; a case without curved walls does not (above)."""
+    out = tmp_path / "u"
+    r = _pmps(ROOT / "cases" / "u_tank.yaml", "--out", out, "--set", "time.end=0.02",
+              "--set", "output.interval=0.01", "--set", "particles.l0=0.02", "--quiet")
+    assert r.returncode == 0, r.stderr
+    r = _pmps("plot", out, "--times", "0.02")
+    assert r.returncode == 0, r.stderr
+    for n in ("surface_u.png", "wall_pressure_u.png"):
+        assert (out / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", n
 
 
 def test_plot_of_a_non_run_directory_is_an_error(tmp_path):
