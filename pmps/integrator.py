@@ -27,6 +27,26 @@ class Unstable(RuntimeError):
     """The run is blowing up (time step below dt_min, speed above max_speed)."""
 
 
+def step_towards(t, dt, targets, tol):
+    """(step, landing time or None) from t with the time step dt, given the times not to
+    step past (the next frame, probe row, the end).  A step that would pass the nearest
+    lands on it; when a full step would leave less than dt/2 before it, the stretch is cut
+    in halves (a very short step makes the source's relaxation term explode).  A target
+    within dt/2 after the nearest one is aimed at instead (the nearer output is then
+    written there).  Within tol of a target counts as on it: dt itself is kept."""
+    ahead = [T for T in targets if T > t + tol]
+    if not ahead:
+        return dt, None
+    aim = min(ahead)
+    aim = max(T for T in ahead if T - aim < 0.5 * dt)
+    r = aim - t
+    if r < dt - tol:
+        return r, aim
+    if r <= dt + tol or r >= 1.5 * dt:
+        return dt, None
+    return 0.5 * r, None
+
+
 class Stepper:
     """Advances the owned particles of one rank by one time step (collective)."""
 
@@ -55,6 +75,9 @@ class Stepper:
             next_id = int(dist.max(parts.gid.max() + 1 if parts.n else 0))
         self.ids = GlobalIds(dist, next_id)
         self.t, self.step_count, self.dt = 0.0, 0, case.time.dt_max
+        # times within t_tol of each other are one (a step landing on an output time)
+        self.t_tol = 1.0e-6 * case.time.dt_max
+        self._landing = None
         # Verlet skin of the step's single neighbour search: a step moves a particle by at
         # most about courant * l0, a pair closes in by twice that, plus 0.3 l0 of slack; the
         # halo reaches that far beyond re_max (at least l0)
@@ -78,13 +101,28 @@ class Stepper:
         self.boundaries.resume(removed)
         self.dt = self._next_dt()
 
+    def densities_now(self):
+        """(n, fluid surface flags) of the owned rows at their current positions: n (re_n)
+        and the case's free-surface rule applied to it, as a step applies them to n*; for
+        the monitors before the first step (collective, changes nothing)."""
+        halo = self.dist.halo(self.parts.x, self.c.re_max + self.halo_margin)
+        st = LocalState(self.parts, halo, self.timers, self.dt, self.c, same_layout=True)
+        st.search(self.skin)
+        st.move_to(self.parts.x, self.parts.u)     # n, n(re_lap) at x^t
+        return st.n_star, self.surface_rule(st)
+
     @property
     def ppe_iterations(self):
         return self.pressure.iterations
 
     # -- the step ----------------------------------------------------------
-    def step(self):
-        """One step of every rank (collective), in the order of method.md section 6."""
+    def step(self, until=()):
+        """One step of every rank (collective), in the order of method.md section 6.
+        ``until``: times not to step past (output times, the end): the step is shortened
+        to land on the nearest one (step_towards)."""
+        self._landing = None
+        if until:
+            self.dt, self._landing = step_towards(self.t, self.dt, until, self.t_tol)
         st = self._local_state()                       # slabs, halo, ghosts, lists at x^t
         with self.timers.phase("operators"):
             if "n_start" in self.needs:
@@ -151,7 +189,8 @@ class Stepper:
         self.n_star = st.n_star
         self.extra_searches += st.verlet.fresh_searches
         self.state = st
-        self.t += st.dt
+        # a landing step ends on its target exactly (not off by the rounding of t + dt)
+        self.t = self._landing if self._landing is not None else self.t + st.dt
         self.step_count += 1
         gone = self.boundaries.remove(p, self.t)
         if gone is not None:

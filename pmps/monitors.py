@@ -9,9 +9,11 @@ from __future__ import annotations
 import numpy as np
 
 
-
-def monitor_values(case, parts, n_star, n0, dist):
-    """Values of the case's monitors for the owned particles (collective)."""
+def monitor_values(case, parts, n_star, n0, dist, surface=None):
+    """Values of the case's monitors for the owned particles (collective).  ``n_star``:
+    the last step's n* of the owned rows (before the first step: n^0); ``surface``: the
+    free-surface flags that go with it (default parts.surface)."""
+    surface = parts.surface if surface is None else surface
     out = []
     fluid = parts.fluid
     for m in case.monitors:
@@ -34,10 +36,10 @@ def monitor_values(case, parts, n_star, n0, dist):
         elif m.type == "kinetic_energy":
             e = 0.5 * case.physics.density * case.l0 ** case.dim * float((parts.u[fluid] ** 2).sum())
             out.append(dist.sum(e))
-        elif n_star is None:   # no step taken yet: no n* to report
+        elif n_star is None:   # no densities given: nothing to report
             out.append(float("nan"))
         else:  # density: mean n*/n0 over interior (non-surface) fluid particles
-            interior = fluid & ~parts.surface
+            interior = fluid & ~surface
             s = dist.sum(np.array([n_star[interior].sum() / n0, float(interior.sum())]))
             out.append(s[0] / s[1] if s[1] else float("nan"))
     return out

@@ -93,8 +93,11 @@ class Run:
                 p.x, p.p, use, np.array(pr.position), pr.radius * self.case.l0)
         sums = self.dist.sum(sums) if len(sums) else sums
         values = [swp / sw if sw > 0 else 0.0 for swp, sw in sums.reshape(-1, 2)]
-        n_star = self.stepper.n_star if self.stepper.step_count else None
-        return values + monitor_values(self.case, p, n_star, self.stepper.c.n0, self.dist)
+        n_star, surface = self.stepper.n_star, p.surface
+        if not self.stepper.step_count and any(m.type == "density" for m in self.case.monitors):
+            n_star, surface = self.stepper.densities_now()   # t = 0: n^0 (there is no n*)
+        return values + monitor_values(self.case, p, n_star, self.stepper.c.n0, self.dist,
+                                       surface)
 
     # -- the loop --------------------------------------------------------------
     def run(self):
@@ -112,13 +115,18 @@ class Run:
         probes = ProbeTable(os.path.join(self.out_dir, "probes.csv"), columns, active=root,
                             resume_at=t0)
         t_wall0 = time.perf_counter()
-        eps = 1e-12
+        eps = st.t_tol
+        interval, pi, end = case.output.interval, case.output.probe_interval, case.time.end
+
+        def after(t, h):
+            """The first output time k h after t (on the grid of h, so that a restarted
+            run aims at the same times as the run that never stopped), at most the end."""
+            return min(float((np.floor((t + 2.0 * eps) / h) + 1.0) * h), end)
         next_frame, next_probe = 0.0, 0.0
         if t0 is not None:
             # the frame and its probe row are on file: the next ones after it
-            next_frame = t0 + case.output.interval
-            pi = case.output.probe_interval
-            next_probe = (np.floor(t0 / pi + 1e-9) + 1.0) * pi if pi > 0 else t0 + 2 * eps
+            next_frame = after(t0, interval)
+            next_probe = after(t0, pi) if pi > 0 else t0 + 2 * eps
         last_progress = t_wall0
         ref = None
         self.status = "running"
@@ -133,16 +141,18 @@ class Run:
             while True:
                 if st.t >= next_frame - eps:
                     write_frame()
-                    next_frame += case.output.interval
+                    next_frame = after(st.t, interval)
                 if columns and st.t >= next_probe - eps:
                     with st.timers.phase("output"):
                         probes.write(st.t, self.probe_values())
-                    next_probe += case.output.probe_interval
-                if st.t >= case.time.end - eps:
+                    if pi > 0:
+                        next_probe = after(st.t, pi)
+                if st.t >= end - eps:
                     if h5.frames[-1][1] < st.t - eps:
                         write_frame()     # the final state too (a restart goes on from it)
                     break
-                st.step()
+                # the step lands on the next frame, probe row and the end
+                st.step(until=(next_frame, end) + ((next_probe,) if columns and pi > 0 else ()))
                 now = time.perf_counter()
                 if ref is None:
                     # rate and ETA count from the end of the first step: it includes

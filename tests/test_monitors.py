@@ -381,3 +381,17 @@ def test_reference_error_recovers_a_time_shift(tmp_path, shift):
     assert e["rms"] > 5 * e["rms_best_shift"]
     # late (shift > 0) means behind the reference, early means ahead
     assert np.sign(e["mean_signed"]) == -np.sign(shift)
+
+
+def test_density_before_the_first_step_is_n0_of_the_start(tmp_path):
+    """The probe row at t = 0 reports n^0/n0 of the interior fluid (there is no n* yet;
+    it was nan): the particles start on the lattice n0 is computed on, so 1 to within
+    the wall layer's deficit, next to the first step's n*/n0."""
+    from pmps.run import Run
+    raw = small_tank(l0=0.02, width=0.2, depth=0.1, end=0.002, preset="improved")
+    raw["monitors"] = [{"name": "density", "type": "density"}]
+    Run(from_dict(raw), str(tmp_path / "run"), quiet=True).run()
+    rows = np.genfromtxt(tmp_path / "run" / "probes.csv", delimiter=",", names=True)
+    assert rows["time"][0] == 0.0 and np.isfinite(rows["density"]).all()
+    assert rows["density"][0] == pytest.approx(1.0, abs=1e-3)
+    assert rows["density"][0] == pytest.approx(rows["density"][1], abs=1e-3)
