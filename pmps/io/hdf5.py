@@ -9,6 +9,9 @@ Layout (N particles in the frame, d dimensions):
                   /id        (N,)   int64    global particle id
                   /surface   (N,)   uint8    1 where the particle was a free-surface (P = 0) particle
                   attrs: time [s], step, next_id (the first global id not yet used)
+    /connectivity/N           (N, 1) int64    0..N-1, one per particle count N of the frames:
+                                             state.xdmf's Polyvertex topology (readers
+                                             such as meshio's want it given)
     attrs of /: case (the validated case as JSON), dim, l0, ranks
 
 Rows are in rank order (rank 0's particles first); sort by /id to follow particles.
@@ -56,12 +59,34 @@ class StateFile:
                 self.frames.append((name, float(g.attrs["time"]), int(g.attrs["step"]),
                                     int(g["id"].shape[0])))
                 self._next = int(name) + 1
+        for n in sorted({f[3] for f in self.frames}):   # files written before it existed
+            self._connectivity(n)
         self.f.flush()
+
+    def _connectivity(self, total):
+        """/connectivity/<total>: 0..total-1, each rank writing a share (collective); marked
+        complete last, so a file cut short while writing it gets it again."""
+        group = self.f.require_group("connectivity")
+        name = str(total)
+        if name in group and group[name].attrs.get("complete", False):
+            return
+        if name not in group:
+            group.create_dataset(name, shape=(total, 1), dtype=np.int64)
+        ds = group[name]
+        lo, hi = (total * r // self.dist.size for r in (self.dist.rank, self.dist.rank + 1))
+        rows = np.arange(lo, hi, dtype=np.int64)[:, None]
+        if self.dist.size > 1:
+            with ds.collective:
+                ds[lo:hi] = rows
+        else:
+            ds[...] = rows
+        ds.attrs["complete"] = True
 
     def write(self, t, step, parts, next_id):
         n = parts.n
         offset = self.dist.exscan(n)
         total = self.dist.sum(n)
+        self._connectivity(total)
         name = f"{self._next:06d}"
         self._next += 1
         g = self.f["frames"].create_group(name)

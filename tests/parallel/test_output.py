@@ -57,7 +57,7 @@ def test_state_files_read_back_complete(comm, shared_tmp):
                     dims = tuple(int(v) for v in it.get("Dimensions").split())
                     assert f[path].shape == dims, (path, f[path].shape, dims)
                     checked += 1
-                assert checked == 4 * 6, checked
+                assert checked == 4 * 8, checked   # topology, geometry, 6 attributes
                 grids = [g for g in tree.getroot().iter("Grid") if g.get("GridType") == "Uniform"]
                 assert len(grids) == 4
             rows = np.genfromtxt(out / "probes.csv", delimiter=",", names=True)
