@@ -6,8 +6,10 @@
     python -m pmps check CASE.yaml # validate a case and print its particle counts
     python -m pmps plot RUN [RUN ...] [--times 0.5,1.0]   # PNG plots of run directories
 
-Options that start with a single dash and are not pmps's own go to PETSc.  A bad case
-prints one line naming the key and exits with status 2; nothing is written.
+Options that start with a single dash go to PETSc: each must be one PETSc uses in this
+run (checked, with the case's solver.options, by setting the solvers up on a tiny matrix
+before anything is written); an unknown --option is an error.  A bad case or option
+prints one line naming it and exits with status 2; nothing is written.
 """
 from __future__ import annotations
 
@@ -30,7 +32,47 @@ def _parser():
                          "job's time limit, or with a later time.end), appending to its files")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     ap.add_argument("--debug", action="store_true", help="full tracebacks on errors")
+    ap.add_argument("--max-particles", type=int, metavar="N",
+                    help="refuse a case of more than N particles (estimated before any is made)")
     return ap
+
+
+def _split_options(rest):
+    """The PETSc options among the words argparse did not know, and the first unknown
+    --option (None if none): a word of two dashes is never PETSc's here."""
+    for w in rest:
+        if w.startswith("--") and len(w) > 2:
+            return [x for x in rest if not x.startswith("--")], w
+    return rest, None
+
+
+def _unknown_option(word):
+    import difflib
+    own = [a for act in _parser()._actions for a in act.option_strings
+           if a.startswith("--") and a != "--help"]
+    near = difflib.get_close_matches(word.split("=")[0], own, n=1)
+    return (f"unknown option {word}" + (f" (did you mean {near[0]}?)" if near else "")
+            + " (pmps's options: " + ", ".join(own) + "; PETSc options have one dash)")
+
+
+def _check_petsc(case, dist, given):
+    """Set the run's solvers up from the options on a tiny matrix (pmps.ppe.check_options):
+    CaseError naming an option PETSc refuses or does not use."""
+    from . import ppe
+    from .case import CaseError
+    from .stages.gradients import Balanced
+    solvers = [(case.solver.prefix, case.solver.options, "pressure")]
+    hints = {Balanced.prefix: "options of the balanced gradient's solve, scheme.gradient: "
+                              f"balanced; this case's is {case.scheme.gradient}"}
+    if case.scheme.gradient == "balanced":
+        solvers.append((Balanced.prefix, Balanced.options, "balanced-gradient"))
+        hints = {}
+    ours = [(case.solver.prefix + k, None if v is None else ppe._opt(v), f"solver.options.{k}")
+            for k, v in case.solver.options.items()]
+    try:
+        ppe.check_options(dist.comm_for_petsc(), solvers, given, ours, hints)
+    except ppe.OptionError as e:
+        raise CaseError(str(e)) from None
 
 
 def main(argv=None):
@@ -46,8 +88,7 @@ def main(argv=None):
     if check:
         argv = argv[1:]
     args, rest = _parser().parse_known_args(argv)
-    # PETSc options are '-name [value]'; a word before the first of them is a mistake
-    stray = rest[:1] if rest and not rest[0].startswith("-") else []
+    rest, unknown = _split_options(rest)
     from .case import CaseError, load
     from . import ppe
     ppe.init_petsc(rest)   # before anything imports PETSc
@@ -55,9 +96,17 @@ def main(argv=None):
     dist = Distributor()
     root = dist.rank == 0
     try:
-        if stray:
-            raise CaseError(f"unexpected argument {stray[0]!r} (PETSc options start with '-')")
+        if unknown:
+            raise CaseError(_unknown_option(unknown))
+        try:   # PETSc options are '-name [value]'; another word is a mistake
+            given = ppe.command_line_options(rest)
+        except ValueError as e:
+            raise CaseError(f"unexpected argument {str(e)!r} (PETSc options start with "
+                            "'-')") from None
         case = load(args.case, args.set)
+        from . import sizing
+        _, need = sizing.check(case, dist.size, args.max_particles)   # before any particle
+        _check_petsc(case, dist, given)
         from . import geometry
         x, kind, _ = geometry.generate(case)   # geometry errors are case errors too
     except CaseError as e:
@@ -68,7 +117,8 @@ def main(argv=None):
         if root:
             from .particles import KIND_NAMES
             counts = {name: int((kind == k).sum()) for k, name in KIND_NAMES.items()}
-            print(f"pmps: {args.case} is valid: d = {case.dim}, l0 = {case.l0} m, particles {counts}")
+            print(f"pmps: {args.case} is valid: d = {case.dim}, l0 = {case.l0} m, particles "
+                  f"{counts}, about {need / 2 ** 20:.0f} MiB per rank on {dist.size} rank(s)")
         return 0
     from .run import COLLECTIVE_ERRORS, RestartError, Run
     dist.axis = case.parallel.axis

@@ -71,9 +71,9 @@ def monitor_reference_error(run_dir, case_dict, name, z_max=None, g=9.81):
     the unshifted RMS error, the reference points used, and the best time shift with
     its RMS (reported, never applied silently).
     """
-    from .references import REFERENCES
+    from .references import for_monitor
     mon = next(m for m in case_dict["monitors"] if m["name"] == name)
-    ref = REFERENCES[mon["reference"]]
+    ref = for_monitor(mon)
     a = mon["scale"]
     pr = read_probes(run_dir)
     ts, zs = ref.scale(pr["time"], pr[name], a, g)

@@ -17,7 +17,7 @@ import yaml
 from .analysis import read_probes
 from .io.hdf5 import read_frames
 from .particles import is_fluid
-from .references import REFERENCES
+from .references import DATA, REFERENCES, for_monitor
 
 
 def _plt():
@@ -74,14 +74,19 @@ def _units(case):
     return u
 
 
-def plot_references(runs, out, g=9.81):
+def plot_references(runs, out, g=None):
     plt = _plt()
     paths = []
     case = load_case(runs[0])
+    if g is None:
+        g = float(np.linalg.norm(case["physics"]["gravity"])) or 9.81
     for m in case.get("monitors", []):
-        if not m.get("reference"):
+        ref = for_monitor(m)
+        if ref is None:
             continue
-        ref = REFERENCES[m["reference"]]
+        if not os.path.isfile(os.path.join(DATA, ref.file)):
+            print(f"pmps plot: {m['name']}: its reference {ref.file} is gone, not plotted")
+            continue
         fig, ax = plt.subplots(figsize=(6, 4.5))
         for r in runs:
             d = read_probes(r)
@@ -91,7 +96,7 @@ def plot_references(runs, out, g=9.81):
             ax.plot(t, v, lw=1.2, label=run_label(r))
         tr, vr = ref.load()
         ax.plot(tr, vr, "ko", ms=4, mfc="none", label=ref.label)
-        if m["name"] == "front":
+        if m["name"] == "front" and m["reference"] in REFERENCES:
             ts = np.linspace(0, max(tr), 50)
             ax.plot(ts, 1 + 2 * ts, "k:", lw=0.8, label="Ritter (shallow water) Z = 1 + 2T")
             ax.set_ylim(0.8, 4.3)

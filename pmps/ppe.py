@@ -62,6 +62,182 @@ def _find_petsc4py():
         sys.path.append(path)
 
 
+def put_defaults(prefix, options=None):
+    """Put DEFAULTS and the case's ``options`` under ``prefix`` into the options database
+    where the command line gave none; True when the size is to decide the preconditioner
+    (no pc_type given).  The database is read with getAll, which (unlike hasName) does not
+    mark an option used, so check_options can still tell which ones PETSc used."""
+    from petsc4py import PETSc
+    opts = PETSc.Options()
+    have = opts.getAll()
+    merged = dict(DEFAULTS)
+    merged.update(options or {})
+    auto_pc = prefix + "pc_type" not in have and "pc_type" not in merged
+    for k, v in merged.items():
+        if prefix + k not in have:
+            opts.setValue(prefix + k, _opt(v))
+    return auto_pc
+
+
+def command_line_options(argv):
+    """(name without its dash, value or None) of each PETSc option in ``argv``: a name is a
+    dash and a letter or '_'; the word after it, unless itself a name, is its value.  A word
+    that is neither (before any name) raises ValueError naming it."""
+    out = []
+    for w in argv:
+        if len(w) > 1 and w[0] == "-" and (w[1].isalpha() or w[1] == "_"):
+            out.append([w[1:], None])
+        elif out and out[-1][1] is None:
+            out[-1][1] = w
+        else:
+            raise ValueError(w)
+    return [tuple(o) for o in out]
+
+
+# Options PETSc reads only when it finalizes (so still unused when check_options looks)
+_READ_AT_FINALIZE = {"options_left", "options_view"}
+
+
+class OptionError(ValueError):
+    """A PETSc option PETSc refuses, or does not use in this run; the message names it."""
+
+
+def check_options(comm, solvers, given, case_options=(), hints=None):
+    """Set up each of ``solvers`` ((prefix, options of the case, what) of the KSPs a run
+    will build) from the options database on a tiny matrix, before a run writes anything:
+    OptionError names the option (and its value) PETSc refuses, or one of ``given`` (the
+    command line's (name, value)) or ``case_options`` ((name with prefix, value, case key))
+    that PETSc did not use: misspelt, or not an option of the chosen KSP and PC.
+    ``hints``: {prefix: a note added when an unused option has that prefix}.
+    Collective on ``comm``; the probes' output (-ksp_monitor, -ksp_view, ...) is dropped."""
+    probes = []
+    for prefix, options, what in solvers:
+        auto = put_defaults(prefix, options)
+        # with no pc_type the run's size picks one of these: either may read the options
+        probes += [(prefix, pc, what) for pc in (("bjacobi", "hypre") if auto else (None,))]
+    failed = _probe_all(comm, probes)
+    if failed is not None:
+        raise OptionError(_culprit(comm, probes, failed, given, case_options))
+    lib = _libpetsc()
+    import ctypes
+    flag = ctypes.c_int(0)
+    for name, value, where in ([(n, v, None) for n, v in given] + list(case_options)):
+        lib.PetscOptionsUsed(None, name.encode(), ctypes.byref(flag))
+        if flag.value or name in _READ_AT_FINALIZE:
+            continue
+        shown = f"-{name}" + ("" if value is None else f" {value}")
+        head = f"{where}: {shown}" if where else shown
+        hint = ""
+        if name in ("out", "set", "restart", "quiet", "debug", "max_particles"):
+            hint = f" (pmps's own option is --{name.replace('_', '-')})"
+        for p, note in (hints or {}).items():
+            if name.startswith(p):
+                hint = f" ({note})"
+        raise OptionError(f"{head}: not an option PETSc uses in this run (set up: "
+                          + ", ".join(f"{w} solver -{p}" for p, _, w in solvers)
+                          + "): misspelt, or not one of the chosen KSP and PC types" + hint)
+
+
+def _probe_all(comm, probes):
+    """The PETSc error (code, message) of the first probe that fails, else None."""
+    for prefix, pc, _ in probes:
+        err = _probe(comm, prefix, pc)
+        if err is not None:
+            return err
+    return None
+
+
+def _probe(comm, prefix, pc_type):
+    """One KSP under ``prefix`` set from the options and run on a small SPD matrix (a 1D
+    Laplacian, 8 rows per rank), its output to /dev/null; (code, message) of a PETSc
+    error, else None.  Not converging is no error here."""
+    from petsc4py import PETSc
+    n = 8
+    start = n * comm.rank
+    N = n * comm.size
+    rows = np.arange(start, start + n)
+    cols = np.stack([rows - 1, rows, rows + 1], axis=1)
+    vals = np.tile([-1.0, 2.0, -1.0], (n, 1))
+    keep = (cols >= 0) & (cols < N)
+    ptr = np.concatenate([[0], np.cumsum(keep.sum(axis=1))])
+    A = PETSc.Mat().createAIJ(size=((n, N), (n, N)), csr=(
+        ptr.astype(PETSc.IntType), cols[keep].astype(PETSc.IntType),
+        vals[keep].astype(PETSc.ScalarType)), comm=comm)
+    ksp = PETSc.KSP().create(comm=comm)
+    b, x = A.createVecLeft(), A.createVecRight()
+    b.set(1.0)
+    try:
+        with _quiet():
+            ksp.setOptionsPrefix(prefix)
+            ksp.setOperators(A)
+            if pc_type:
+                ksp.getPC().setType(pc_type)
+            ksp.setFromOptions()
+            ksp.solve(b, x)
+    except PETSc.Error as e:
+        tb = [ln for ln in (getattr(e, "_traceback_", None) or []) if ") at " not in ln]
+        if e.ierr != 91:      # PETSC_ERR_NOT_CONVERGED (-ksp_error_if_not_converged)
+            return e.ierr, (" ".join(tb[-1].split()) if tb else "")
+    finally:
+        ksp.destroy(); A.destroy(); b.destroy(); x.destroy()
+    return None
+
+
+def _culprit(comm, probes, failed, given, case_options):
+    """The message naming the option whose value made a probe fail: the options the user
+    gave are taken out of the database and put back one by one until a probe fails."""
+    from petsc4py import PETSc
+    opts = PETSc.Options()
+    have = opts.getAll()
+    cands = [(n, v, None) for n, v in given] + list(case_options)
+    cands = [c for c in cands if c[0] in have]
+    for name, _, _ in cands:
+        opts.delValue("-" + name)
+    for name, value, where in cands:
+        opts.setValue("-" + name, "" if value is None else str(value))
+        err = _probe_all(comm, probes)
+        if err is not None:
+            shown = f"-{name}" + ("" if value is None else f" {value}")
+            head = f"{where}: {shown}" if where else shown
+            return f"{head}: PETSc refused it ({err[1] or 'error code %d' % err[0]})"
+    code, msg = failed
+    return f"PETSc cannot set up the solvers from these options ({msg or 'error code %d' % code})"
+
+
+class _quiet:
+    """Send this process's stdout and stderr (file descriptors 1 and 2, where PETSc
+    prints) to /dev/null for the block."""
+
+    def __enter__(self):
+        import os
+        sys.stdout.flush(); sys.stderr.flush()
+        self.saved = [os.dup(1), os.dup(2)]
+        null = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(null, 1); os.dup2(null, 2)
+        os.close(null)
+
+    def __exit__(self, *exc):
+        import ctypes
+        import os
+        ctypes.CDLL(None).fflush(None)     # what C stdio still buffers goes to /dev/null
+        sys.stdout.flush(); sys.stderr.flush()
+        for fd, saved in zip((1, 2), self.saved):
+            os.dup2(saved, fd)
+            os.close(saved)
+        return False
+
+
+def _libpetsc():
+    """libpetsc through petsc4py's extension module (ctypes: PetscOptionsUsed is not in
+    petsc4py)."""
+    import ctypes
+    from petsc4py import PETSc
+    lib = ctypes.CDLL(PETSc.__file__)
+    lib.PetscOptionsUsed.argtypes = [ctypes.c_void_p, ctypes.c_char_p,
+                                     ctypes.POINTER(ctypes.c_int)]
+    return lib
+
+
 class SolverError(RuntimeError):
     """The KSP did not converge; the message carries PETSc's reason."""
 
@@ -83,14 +259,7 @@ class PressureSolver:
         self.comm = comm
         self.prefix = prefix
         self.reuse = max(1, int(reuse))
-        opts = PETSc.Options()
-        merged = dict(DEFAULTS)
-        merged.update(options or {})
-        # the size decides the preconditioner unless the user named one
-        self.auto_pc = not opts.hasName(prefix + "pc_type") and "pc_type" not in merged
-        for k, v in merged.items():
-            if not opts.hasName(prefix + k):
-                opts.setValue(prefix + k, _opt(v))
+        self.auto_pc = put_defaults(prefix, options)
         self._reasons = {getattr(PETSc.KSP.ConvergedReason, n): n
                          for n in dir(PETSc.KSP.ConvergedReason) if n.isupper()}
         self.ksp = None

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
+import re
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -31,8 +32,8 @@ REQUIRED = _Required()   # the default of a key a case file must give
 
 # ---------------------------------------------------------------------------
 # Leaf types.  Plain ones are names: 'float', 'float+' (> 0), 'float0+' (>= 0), 'fraction'
-# (0 < x <= 1), 'int+', 'int0+', 'bool', 'str', 'vector' (d numbers), 'points' (a list of
-# vectors), 'map' (str -> scalar).  Choices are Choice (fixed values) or Stage (the names
+# (0 < x <= 1), 'int+', 'int0+', 'bool', 'str', 'name' (a plain name: a file name and a CSV
+# column), 'vector' (d numbers), 'points' (a list of vectors), 'map' (str -> scalar).  Choices are Choice (fixed values) or Stage (the names
 # registered in a stage family, looked up when a case is validated).
 # ---------------------------------------------------------------------------
 @dataclass(frozen=True)
@@ -58,7 +59,7 @@ def choice(*options) -> Choice:
 
 TYPE_NAMES = {"float+": "number > 0", "float0+": "number >= 0", "fraction": "number in (0,1]",
               "int+": "integer >= 1", "int0+": "integer >= 0", "vector": "list of d numbers",
-              "points": "list of points", "map": "mapping"}
+              "points": "list of points", "map": "mapping", "name": "plain name"}
 
 
 def type_name(typ) -> str:
@@ -155,6 +156,17 @@ def _is_number(v):
     return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
+# A plain name: used as a directory name (runs/<name>) and a probes.csv column, so no path
+# separators, '..', commas, spaces or control characters.
+_PLAIN = re.compile(r"[^\W][\w.+-]{0,99}", re.ASCII)
+PLAIN_NAME = ("a plain name: up to 100 ASCII letters, digits, '_', '-', '+', '.' (starting with a "
+              "letter, digit or '_', no '..')")
+
+
+def is_plain_name(v):
+    return isinstance(v, str) and _PLAIN.fullmatch(v) is not None and ".." not in v
+
+
 def check_leaf(path, typ, v, dim):
     """The value ``v`` of key ``path`` as the case holds it (floats, tuples), or CaseError."""
     def fail(expected):
@@ -168,6 +180,10 @@ def check_leaf(path, typ, v, dim):
     if typ == "str":
         if not isinstance(v, str) or not v:
             fail("a non-empty string")
+        return v
+    if typ == "name":
+        if not is_plain_name(v):
+            fail(PLAIN_NAME)
         return v
     if typ == "bool":
         if not isinstance(v, bool):

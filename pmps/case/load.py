@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import re
 
 import yaml
 
@@ -87,7 +88,7 @@ def build(raw, source_file=None) -> Case:
         if k not in top:
             raise CaseError(f"{k}: unknown key (expected one of: " + ", ".join(top) + ")")
     preset = _preset(raw)
-    c, dim = {}, None
+    c, dim = {"_source_file": source_file}, None   # rules resolve paths against the case file
     for name, spec in top.items():
         if isinstance(spec, Key):   # a top-level key given as null is not left out
             if name not in raw and spec.default is REQUIRED:
@@ -113,6 +114,46 @@ def build(raw, source_file=None) -> Case:
 # ---------------------------------------------------------------------------
 # Loading and overrides.
 # ---------------------------------------------------------------------------
+class _DuplicateKey(Exception):
+    def __init__(self, key, line, first):
+        super().__init__(f"line {line}: duplicate key {key!r} (first given on line {first})")
+
+
+class CaseLoader(yaml.SafeLoader):
+    """YAML as a case file is read: numbers in the forms users write (YAML 1.1 reads
+    ``6e-1`` and ``1E5``, with no dot, as strings) and duplicate keys refused (the last
+    would silently win)."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                k = self.construct_object(key_node, deep=True)
+                line = key_node.start_mark.line + 1
+                try:
+                    if k in seen:
+                        raise _DuplicateKey(k, line, seen[k])
+                    seen[k] = line
+                except TypeError:   # an unhashable key: SafeLoader reports it
+                    pass
+        return super().construct_mapping(node, deep)
+
+
+# YAML 1.2's floats: an exponent needs no dot (1e-3, 6E5, -1.0e12), plus YAML 1.1's forms
+CaseLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?(?:[eE][-+]?[0-9]+)
+                  |[-+]?\.[0-9_]+(?:[eE][-+]?[0-9]+))$""", re.X),
+    list("-+0123456789."))
+
+
+def read_yaml(stream):
+    """A YAML document read with :class:`CaseLoader`."""
+    return yaml.load(stream, Loader=CaseLoader)
+
+
 def parse_override(text: str):
     """``'time.end=0.5'`` -> (['time', 'end'], 0.5); list indices are numbers: ``fluid.0.upper``."""
     if "=" not in text:
@@ -124,9 +165,11 @@ def parse_override(text: str):
     if not value.strip():
         raise CaseError(f"--set {text}: expected a value after '='")
     try:
-        val = yaml.safe_load(value)
+        val = read_yaml(value)
     except yaml.YAMLError:
         raise CaseError(f"--set {text}: value is not valid YAML") from None
+    except _DuplicateKey as e:
+        raise CaseError(f"--set {text}: {e}") from None
     return parts, val
 
 
@@ -157,10 +200,14 @@ def apply_override(raw: dict, parts, value):
 def load(path, overrides=()) -> Case:
     """Read, override and validate a case file.  Raises CaseError on any problem."""
     try:
-        with open(path) as f:
-            raw = yaml.safe_load(f)
+        with open(path, encoding="utf-8") as f:
+            raw = read_yaml(f)
     except OSError as e:
         raise CaseError(f"{path}: cannot read ({e.strerror})") from None
+    except UnicodeDecodeError as e:
+        raise CaseError(f"{path}: not a UTF-8 text file (byte {e.start})") from None
+    except _DuplicateKey as e:
+        raise CaseError(f"{path}: {e}") from None
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         where = f" line {mark.line + 1}" if mark else ""

@@ -9,6 +9,7 @@ probes, monitors) the rule may fill in.  :func:`finish` runs after the last sect
 from __future__ import annotations
 
 import math
+import re
 
 from .keys import CaseError
 
@@ -137,12 +138,76 @@ def _monitors(c):
             if m[k] >= dim:
                 raise CaseError(f"monitors[{i}].{k}: expected an axis below {dim}, got {m[k]}")
         if m["reference"] is not None:
-            from ..references import REFERENCES
-            if m["reference"] not in REFERENCES:
-                raise CaseError(f"monitors[{i}].reference: expected one of "
-                                + ", ".join(REFERENCES) + f", got {m['reference']!r}")
-            if m["scale"] is None:
-                raise CaseError(f"monitors[{i}].scale: missing (needed with reference)")
+            _reference(c, f"monitors[{i}]", m)
+        else:
+            for k in ("reference_time", "reference_value"):
+                if m[k] is not None:
+                    raise CaseError(f"monitors[{i}].{k}: not used without a reference")
+
+
+def _reference(c, where, m):
+    """A shipped reference file, or the case's own CSV (relative to the case file), read
+    now so that a bad one is a case error; its path is kept absolute (case.yaml in the run
+    directory names the same file)."""
+    import os
+    from ..references import REFERENCES, read_csv
+    if m["scale"] is None:
+        raise CaseError(f"{where}.scale: missing (needed with reference)")
+    if m["reference"] in REFERENCES:
+        for k in ("reference_time", "reference_value"):
+            if m[k] is not None:
+                raise CaseError(f"{where}.{k}: not used with a shipped reference (its "
+                                "conventions are known)")
+        return
+    source = c.get("_source_file")
+    base = os.path.dirname(os.path.abspath(source)) if source else os.getcwd()
+    path = os.path.normpath(os.path.join(base, os.path.expanduser(m["reference"])))
+    if not os.path.isfile(path):
+        raise CaseError(f"{where}.reference: expected one of " + ", ".join(REFERENCES)
+                        + f" or a CSV file (relative to the case file), got "
+                        f"{m['reference']!r} (no file {path})")
+    for k in ("reference_time", "reference_value"):
+        if m[k] is None:
+            raise CaseError(f"{where}.{k}: missing (needed with a reference file of your own)")
+    try:
+        read_csv(path)
+    except (OSError, UnicodeDecodeError, ValueError) as e:
+        raise CaseError(f"{where}.reference: {m['reference']}: "
+                        f"{getattr(e, 'strerror', None) or e}") from None
+    m["reference"] = path
+
+
+# PETSc viewer types that write files (or open sockets, windows) even without a file name
+_FILE_VIEWERS = {"binary", "hdf5", "vtk", "vtu", "socket", "draw", "matlab", "mathematica",
+                 "saws", "glvis", "adios", "exodusii", "cgns", "pvtu"}
+
+
+def viewer_with_file(value):
+    """Whether an option value is a PETSc viewer spec (type:file:format:mode) that names a
+    file, or a viewer type writing one of its own: a case file may not make PETSc write
+    outside the run directory (the command line may: the user typed it)."""
+    if not isinstance(value, str):
+        return False
+    parts = value.strip().split(":")
+    if len(parts) > 1 and parts[1].strip():
+        return True
+    return parts[0].strip().lower() in _FILE_VIEWERS
+
+
+@rule("solver")
+def _solver(c):
+    solver = c["solver"]
+    if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*_", solver["prefix"]):
+        raise CaseError("solver.prefix: expected letters, digits and '_', ending in '_' "
+                        f"(e.g. ppe_), got {solver['prefix']!r}")
+    for k, v in solver["options"].items():
+        if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_]*", k):
+            raise CaseError(f"solver.options.{k}: expected a PETSc option name without its "
+                            "prefix and dash (letters, digits, '_'), e.g. ksp_rtol")
+        if viewer_with_file(v):
+            raise CaseError(f"solver.options.{k}: a viewer writing a file ({v!r}) is not "
+                            "allowed in a case file; give it on the command line "
+                            f"(-{solver['prefix']}{k} {v})")
 
 
 @rule("parallel")

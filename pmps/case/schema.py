@@ -182,7 +182,7 @@ class Output:
 @dataclass(frozen=True)
 class Probe:
     """Named points where pressure is recorded in probes.csv [Pa]."""
-    name: str = key("str", REQUIRED, "Column header in probes.csv.")
+    name: str = key("name", REQUIRED, "Column header in probes.csv.")
     position: tuple = key("vector", REQUIRED, "Where the pressure is read.", "m")
     radius: float = key("float+", None, "Averaging radius; default re_n. The probe reads the "
                         "Shepard average sum_j W_j P_j / sum_j W_j over fluid and wall "
@@ -193,7 +193,7 @@ class Probe:
 @dataclass(frozen=True)
 class Monitor:
     """Quantities written to probes.csv beside the probes, every probe row."""
-    name: str = key("str", REQUIRED, "Column header in probes.csv.")
+    name: str = key("name", REQUIRED, "Column header in probes.csv.")
     type: str = key(choice("extent", "density", "kinetic_energy"), REQUIRED,
                     "extent: the largest coordinate along `axis` of the fluid particles that "
                     "lie within `band` l0 of `band_from` along `band_axis`, minus `origin` "
@@ -214,10 +214,20 @@ class Monitor:
                      "its top); 0: the largest coordinate in the band.", "l0")
     particle_radius: bool = key("bool", False, "extent: add l0/2, the half-width a particle "
                                 "stands for, to the furthest particle centre.")
-    reference: str | None = key("str", None, "Reference data to plot against (a file of "
-                                "pmps/data, e.g. martin_moyce_1952_front_n2_2_table2.csv).")
-    scale: float | None = key("float+", None, "Length scale of the reference data; the "
+    reference: str | None = key("str", None, "Reference data to plot against: a file of "
+                                "pmps/data (e.g. martin_moyce_1952_front_n2_2_table2.csv), or "
+                                "a CSV of your own, its path relative to the case file (only "
+                                "read; '#' comment lines, a header line, then rows with the "
+                                "time in the first column and the value in the second; its "
+                                "conventions in reference_time and reference_value).")
+    scale: float | None = key("float+", None, "Length scale a of the reference data; the "
                               "column width a of a dam break.", "m")
+    reference_time: str | None = key(choice("t", "t sqrt(2g/a)", "t sqrt(g/a)"), None,
+                                     "Your own reference: its time column, t in seconds or "
+                                     "dimensionless with a = scale and g = |gravity|.")
+    reference_value: str | None = key(choice("value", "value/a", "value/(2a)"), None,
+                                      "Your own reference: its value column, in the monitor's "
+                                      "unit (value) or divided by a or 2a.")
 
 
 @dataclass(frozen=True)
@@ -251,7 +261,8 @@ class Parallel:
 class Case:
     """A validated case: what a run is built from.  Vectors are tuples, every default and
     preset value is filled in; ``to_dict`` gives it back as a case file."""
-    name: str = key("str", "case", "Name of the case, used in output and plots.")
+    name: str = key("name", "case", "Name of the case, used in output and plots, and the "
+                    "run directory's name when --out is left out (runs/<name>).")
     domain: Domain = section(Domain)
     particles: Particles = section(Particles)
     fluid: tuple = section(Fluid, many=True)

@@ -48,11 +48,12 @@ class Balanced(_Gradient):
            "to zero on every solved fluid row (a graph-Laplacian solve, options -bal_*), plus "
            "gradient_stabiliser times eq. 12; exact on the perfect lattice")
 
+    prefix, options = "bal_", {"ksp_rtol": 1.0e-4}   # the correction needs no more than 4 digits
+
     def __init__(self, setup):
         super().__init__(setup)
         self.timers = setup.timers
-        # the correction needs no more than 4 digits
-        self.solver = PressureSolver(setup.dist.comm_for_petsc(), "bal_", {"ksp_rtol": 1.0e-4},
+        self.solver = PressureSolver(setup.dist.comm_for_petsc(), self.prefix, self.options,
                                      what="balanced-gradient")
         self.iterations = []
 
