@@ -37,9 +37,16 @@ SMALL_SYSTEM = 8000
 
 
 def init_petsc(argv):
-    """Initialise petsc4py with the PETSc options of the command line (call once, first)."""
+    """Initialise petsc4py with the PETSc options of the command line (call once, first).
+    Without petsc4py: SystemExit with one line saying what is missing."""
     _find_petsc4py()
-    import petsc4py
+    try:
+        import petsc4py
+    except ImportError:
+        import os
+        where = os.environ.get("PETSC_DIR") or "no /usr/lib/petscdir/petsc*/*-real, PETSC_DIR unset"
+        raise SystemExit(f"pmps: petsc4py not found ({where}): install python3-petsc4py "
+                         "(launch/setup does) or set PETSC_DIR to a PETSc with petsc4py") from None
     petsc4py.init([sys.argv[0]] + list(argv))
 
 
@@ -53,7 +60,8 @@ def _find_petsc4py():
     if importlib.util.find_spec("petsc4py") is not None:
         return
     if "PETSC_DIR" not in os.environ:
-        found = sorted(glob.glob("/usr/lib/petscdir/petsc*/*-real"))
+        # the newest real-scalar PETSc installed (launch/env.sh searches the same way)
+        found = sorted(glob.glob("/usr/lib/petscdir/petsc*/*-real"), key=_version_key)
         if not found:
             return
         os.environ["PETSC_DIR"] = found[-1]
@@ -236,6 +244,12 @@ def _libpetsc():
     lib.PetscOptionsUsed.argtypes = [ctypes.c_void_p, ctypes.c_char_p,
                                      ctypes.POINTER(ctypes.c_int)]
     return lib
+
+
+def _version_key(path):
+    """petsc3.9 < petsc3.18 < petsc3.22 (the numbers in the path, compared as numbers)."""
+    import re
+    return [int(n) for n in re.findall(r"\d+", path.split("/")[-2])], path
 
 
 class SolverError(RuntimeError):

@@ -17,6 +17,7 @@ import yaml
 
 from . import geometry, operators
 from .case import Case
+from .case.restart import restart_change
 from .initial import RestartError, initial_particles, next_free_id
 from .integrator import Stepper, Unstable
 from .monitors import monitor_values
@@ -49,6 +50,9 @@ class Run:
             try:   # ValueError: no file or no complete frame; RestartError: not this case's
                 frame = read_last_frame(os.path.join(out_dir, "state.h5"))
                 self._check_probe_columns()
+                changed = frame["case"] and restart_change(frame["case"], case)
+                if changed:   # a moved probe, another scheme, ...: not this run any more
+                    raise RestartError(changed)
                 parts = initial_particles(case, self.dist, frame, generated)
             except ValueError as e:
                 raise RestartError(f"cannot restart from {out_dir}: {e}") from None

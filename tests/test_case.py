@@ -92,6 +92,25 @@ SCHEMA_ERRORS = [
     ("vector-wrong-length", _set(["fluid", 0, "lower"], [0.0, 0.0, 0.0]), "fluid[0].lower"),
     ("wrong-choice", _set(["scheme", "kernel"], "gaussian"), "scheme.kernel"),
     ("polyline-without-points", _polyline_without_points, "walls[0].points"),
+    # names become a directory (runs/<name>) and probes.csv columns: plain ones only
+    ("name-absolute-path", _set(["name"], "/tmp/elsewhere"), "name: expected a plain name"),
+    ("name-parent-dir", _set(["name"], "../../x"), "name: expected a plain name"),
+    ("name-dot-dot", _set(["name"], ".."), "name: expected a plain name"),
+    ("probe-name-newline", _set(["probes", 0, "name"], "a\nb"), "probes[0].name"),
+    ("probe-name-comma", _set(["probes", 0, "name"], "a,b"), "probes[0].name"),
+    ("probe-name-slash", _set(["probes", 0, "name"], "a/b"), "probes[0].name"),
+    ("monitor-name-control", _set(["monitors"], [{"name": "f\x07", "type": "density"}]),
+     "monitors[0].name"),
+    # solver.options may not make PETSc write files (the command line may)
+    ("viewer-file-in-options", _set(["solver"], {"options": {"ksp_view": "ascii:/tmp/x.txt"}}),
+     "solver.options.ksp_view: a viewer writing a file"),
+    ("viewer-default-file", _set(["solver"], {"options": {"ksp_view_mat": "binary"}}),
+     "solver.options.ksp_view_mat"),
+    ("log-view-file-in-options", _set(["solver"], {"options": {"log_view": ":/tmp/log.txt"}}),
+     "solver.options.log_view"),
+    ("option-name-with-dash", _set(["solver"], {"options": {"-ksp_rtol": 1e-3}}),
+     "solver.options.-ksp_rtol"),
+    ("solver-prefix-not-plain", _set(["solver"], {"prefix": "ppe -log_view"}), "solver.prefix"),
 ]
 # geometry errors, found when the particles are generated (pmps.geometry.generate)
 GEOMETRY_ERRORS = [
@@ -138,6 +157,22 @@ def _cli_scenarios(root):
                                "broken.yaml")
     sc["missing-case-file"] = ([root / "nowhere.yaml", "--out", root / "m" / "run"],
                                root / "m" / "run", "nowhere.yaml")
+    dup = root / "duplicate.yaml"
+    dup.write_text(HYDROSTATIC.read_text().replace("  l0: 0.01\n", "  l0: 0.01\n  l0: 0.02\n"))
+    line = dup.read_text().splitlines().index("  l0: 0.02") + 1
+    sc["duplicate-key"] = ([dup, "--out", root / "d" / "run"], root / "d" / "run",
+                           f"line {line}: duplicate key 'l0' (first given on line {line - 1})")
+    binary = root / "latin1.yaml"
+    binary.write_bytes("name: caf\xe9\n".encode("latin-1"))
+    sc["not-utf8"] = ([binary, "--out", root / "u" / "run"], root / "u" / "run", "not a UTF-8")
+    sc["check-petsc-options"] = (["check", valid, "-ppe_ksp_monitor", "-ppe_pc_type", "gamg",
+                                  "-ppe_ksp_view", "-log_view", "-options_left",
+                                  "-ppe_ksp_converged_reason"], None, None)
+    sc["check-balanced-options"] = (["check", valid, "--set", "scheme.gradient=balanced",
+                                     "-bal_ksp_rtol", "1e-3", "-bal_ksp_monitor"], None, None)
+    sc["check-numbers"] = (["check", valid, "--set", "fluid.0.upper=[1e-1, 5E-2]", "--set",
+                            "physics.gravity=[0.0, -981e-2]", "--set", "time.end=1E-1"],
+                           None, None)
     sc["check-base-case"] = (["check", valid], None, None)
     sc["check-hydrostatic"] = (["check", "cases/hydrostatic.yaml"], None, None)
     sc["keys"] = (["keys"], None, None)
@@ -149,6 +184,30 @@ BAD_ARGUMENTS = [
     ("set-unknown-key", ["--set", "time.foo=1"], "time.foo"),
     ("set-bad-list-index", ["--set", "fluid.3.upper=[1, 1]"], "fluid.3"),
     ("stray-positional", ["extra"], "extra"),
+    # misspelt pmps options: before, PETSc got them and ignored them (exit 0, from t = 0)
+    ("misspelt-restart", ["--restrat"], "unknown option --restrat (did you mean --restart?)"),
+    ("misspelt-out", ["--outt", "x"], "unknown option --outt (did you mean --out?)"),
+    ("single-dash-restart", ["-restart"], "-restart: not an option PETSc uses"),
+    # PETSc options PETSc does not use or refuses: named with their value
+    ("petsc-option-misspelt", ["-ppe_ksp_rtoll", "1e-3"], "-ppe_ksp_rtoll 1e-3: not an option"),
+    ("petsc-bad-pc-type", ["-ppe_pc_type", "nonsense"],
+     "-ppe_pc_type nonsense: PETSc refused it (Unable to find requested PC type nonsense)"),
+    ("petsc-bad-number", ["-ppe_ksp_rtol", "abc"],
+     "-ppe_ksp_rtol abc: PETSc refused it (Input string abc has no numeric value)"),
+    ("petsc-option-of-another-pc", ["-ppe_pc_type", "gamg", "-ppe_sub_pc_type", "ilu"],
+     "-ppe_sub_pc_type ilu: not an option"),
+    ("petsc-bal-without-balanced", ["-bal_ksp_rtol", "1e-3"], "scheme.gradient: balanced"),
+    ("case-option-misspelt", ["--set", "solver.options={ksp_rtoll: 1.0e-3}"],
+     "solver.options.ksp_rtoll: -ppe_ksp_rtoll 0.001: not an option"),
+    ("case-option-bad-value", ["--set", "solver.options={pc_type: bogus}"],
+     "solver.options.pc_type: -ppe_pc_type bogus: PETSc refused it"),
+    # the size check, before any particle is made (5e9 particles at l0 = 1 um: 33 TB)
+    ("too-many-particles-for-memory", ["--set", "particles.l0=1e-6"],
+     "particles.l0: 1e-06 m gives about"),
+    ("max-particles", ["--max-particles", "20"], "more than --max-particles 20"),
+    # YAML 1.1 reads 6e-1 as a string; numbers in these forms are numbers
+    ("set-numbers-in-list-then-bad-key", ["--set", "fluid.0.upper=[1e-1, 5E-2]", "--set",
+                                          "physics.gravity=[0.0, -1.0e1, 0]"], "physics.gravity"),
 ]
 
 
@@ -164,12 +223,24 @@ def cli(tmp_path_factory):
 
 @pytest.mark.parametrize("scenario", [i for i, *_ in SCHEMA_ERRORS + GEOMETRY_ERRORS]
                          + [i for i, *_ in BAD_ARGUMENTS]
-                         + ["yaml-syntax-error", "missing-case-file"])
+                         + ["yaml-syntax-error", "missing-case-file", "duplicate-key",
+                            "not-utf8"])
 def test_cli_case_error(cli, scenario):
     res, out, needle = cli[scenario]
     assert_case_error(res, needle, out)
     if scenario == "yaml-syntax-error":
         assert "YAML" in res.stderr
+
+
+@pytest.mark.parametrize("scenario", ["check-petsc-options", "check-balanced-options",
+                                      "check-numbers"])
+def test_cli_check_accepts(cli, scenario):
+    """PETSc options PETSc uses (prefixed ones of both solvers, global ones read at start
+    or at the end) and numbers written 1e-1, 5E-2, -981e-2 pass."""
+    res, _, _ = cli[scenario]
+    assert res.returncode == 0, res.stderr
+    assert "is valid" in res.stdout
+    assert "case error" not in res.stderr
 
 
 def test_cli_check_of_the_base_case(cli):

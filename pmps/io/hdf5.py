@@ -91,7 +91,8 @@ class StateFile:
 
 def read_last_frame(path):
     """The last frame of a state.h5 (serial read, every rank may call it): a dict of the
-    FIELDS plus time, step and next_id (None in files written before ids were saved);
+    FIELDS plus time, step, next_id (None in files written before ids were saved) and
+    case (the header's case mapping);
     ValueError when the file or its frames are missing."""
     try:
         f = h5py.File(path, "r")
@@ -107,6 +108,7 @@ def read_last_frame(path):
         d["time"] = float(g.attrs["time"])
         d["step"] = int(g.attrs["step"])
         d["next_id"] = int(g.attrs["next_id"]) if "next_id" in g.attrs else None
+        d["case"] = json.loads(f.attrs["case"]) if "case" in f.attrs else None   # as run
     return d
 
 
