@@ -147,12 +147,19 @@ def check_options(comm, solvers, given, case_options=(), hints=None):
 
 
 def _probe_all(comm, probes):
-    """The PETSc error (code, message) of the first probe that fails, else None."""
-    for prefix, pc, _ in probes:
-        err = _probe(comm, prefix, pc)
-        if err is not None:
-            return err
-    return None
+    """The PETSc error (code, message) of the first probe that fails, else None.  The
+    probes are a log stage of their own, so -log_view's main stage is the run's alone."""
+    from petsc4py import PETSc
+    stage = PETSc.Log.Stage("pmps option check")
+    stage.push()
+    try:
+        for prefix, pc, _ in probes:
+            err = _probe(comm, prefix, pc)
+            if err is not None:
+                return err
+        return None
+    finally:
+        stage.pop()
 
 
 def _probe(comm, prefix, pc_type):

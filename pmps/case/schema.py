@@ -243,7 +243,9 @@ class Solver:
     options: dict = key("map", {}, "PETSc options (without the prefix and dash) used unless "
                         "given on the command line, e.g. {ksp_rtol: 1.0e-10}. Defaults: "
                         "ksp_type cg, ksp_rtol 1e-6; without a pc_type, bjacobi with ICC "
-                        "below 8000 rows and hypre BoomerAMG from there (docs/usage.md).")
+                        "below 8000 rows and hypre BoomerAMG from there (docs/usage.md). Each must be an "
+                        "option PETSc uses; a viewer writing a file (ascii:/path, binary, "
+                        "...) is refused here (give it on the command line).")
 
 
 @dataclass(frozen=True)
