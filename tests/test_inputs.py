@@ -114,10 +114,12 @@ def test_the_size_check_refuses_in_one_line_with_the_figures():
 
 def _peak_rss(l0, tmp_path):
     """Peak RSS [bytes] of a 3-step run of the still tank at l0 (one rank), measured by the
-    run's own process at its exit."""
-    code = ("import resource, runpy, sys\n"
+    run's own process at its exit: VmHWM, since getrusage's ru_maxrss survives exec (a
+    child of a big pytest process would report the parent's size)."""
+    code = ("import runpy\n"
             "try:\n    runpy.run_module('pmps', run_name='__main__')\n"
-            "finally:\n    print('maxrss', resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n")
+            "finally:\n    print('maxrss', next(ln.split()[1] for ln in open('/proc/self/status')"
+            " if ln.startswith('VmHWM')))\n")
     from conftest import venv_python
     r = subprocess.run([venv_python(), "-c", code, str(HYDROSTATIC), "--out",
                         str(tmp_path / f"r{l0}"), "--set", f"particles.l0={l0}", "--set",
@@ -128,15 +130,18 @@ def _peak_rss(l0, tmp_path):
 
 
 def test_bytes_per_particle_is_measured_not_guessed(tmp_path):
-    """sizing.PER_PARTICLE against the slope of peak RSS over particles (7.5k and 29k
-    particles): an upper bound, and not more than twice what is measured (or the check
-    would refuse runs that fit)."""
+    """sizing.PER_PARTICLE against the slope of peak RSS over particles (29k and 116k
+    particles; a first run so that numba's compilation, whose peak would hide the smaller
+    run's, is cached): an upper bound, and not more than twice what is measured (or the
+    check would refuse runs that fit)."""
+    sizes = (0.0025, 0.00125)
     n = [sum(sizing.estimate(load(HYDROSTATIC, [f"particles.l0={l0}"])).values())
-         for l0 in (0.005, 0.0025)]
-    rss = [_peak_rss(l0, tmp_path) for l0 in (0.005, 0.0025)]
+         for l0 in sizes]
+    _peak_rss(0.01, tmp_path)
+    rss = [_peak_rss(l0, tmp_path) for l0 in sizes]
     slope = (rss[1] - rss[0]) / (n[1] - n[0])
-    assert slope <= sizing.PER_PARTICLE <= 2 * slope, slope
-    assert rss[1] <= sizing.bytes_per_rank(n[1], 1)
+    assert slope <= sizing.PER_PARTICLE <= 2 * slope, (rss, n)
+    assert rss[1] <= sizing.bytes_per_rank(n[1], 1), (rss, n)
 
 
 # ---------------------------------------------------------------------------
