@@ -92,9 +92,14 @@ def test_the_estimate_bounds_the_particles_made(path, preset):
     case = load(path, [f"scheme.preset={preset}"])
     est = sizing.estimate(case)
     _, kind, _ = geometry.generate(case)
+    # a region fitted to walls (the U-tank's water under its arc) counts its bounding box:
+    # a bound, not a close one
+    boxes = all(b.type == "box" and not b.fit_walls for b in case.fluid)
     for k, name in enumerate(("fluid", "wall", "dummy")):
         made = int((kind == k).sum())
-        assert made <= est[name] <= 1.1 * made + 16, (name, made, est[name])
+        assert made <= est[name], (name, made, est[name])
+        if boxes or name != "fluid":
+            assert est[name] <= 1.1 * made + 16, (name, made, est[name])
 
 
 def test_the_size_check_refuses_in_one_line_with_the_figures():
