@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .boundaries import openings
 from .boundaries.shapes import (check_row, distance_to_segments, fmt, offset_polyline,
                                 points_along, wall_polyline)
 from .case import CaseError
@@ -114,4 +115,5 @@ def generate(case):
         raise CaseError(f"domain: a {('fluid', 'wall', 'dummy')[kind[j]]} particle at "
                         f"{fmt(xs[j])} falls outside the domain (leave "
                         f"{(case.scheme.dummy_rows + 1) * l0:.4g} m behind each wall)")
-    return np.ascontiguousarray(xs), kind, wall
+    # the inlets' inflow rows (after the rest: the ids of the others do not change)
+    return openings.initial_particles(case, np.ascontiguousarray(xs), kind, wall)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .particles import KIND_NAMES, Particles, is_solid
+from .particles import KIND_NAMES, Particles, is_fluid, is_inflow, is_solid
 
 
 class RestartError(ValueError):
@@ -28,7 +28,7 @@ def initial_particles(case, dist, frame=None, generated=None) -> Particles:
     x, kind, wall = generated
     if frame is None:
         gid = np.arange(len(x), dtype=np.int64)
-        u, p, surface = np.zeros_like(x), np.zeros(len(x)), np.zeros(len(x), bool)
+        u, p, surface = initial_velocity(case, x, kind), np.zeros(len(x)), np.zeros(len(x), bool)
     else:
         wall = frame_walls(case, frame, x, kind, wall)
         gid, kind = frame["id"].astype(np.int64), frame["kind"].astype(np.int8)
@@ -38,6 +38,27 @@ def initial_particles(case, dist, frame=None, generated=None) -> Particles:
     mine = dist.owner(x) == dist.rank
     return Particles(x[mine].copy(), u[mine].copy(), p[mine].copy(), kind[mine], gid[mine],
                      surface[mine].copy(), wall[mine])
+
+
+def initial_velocity(case, x, kind):
+    """Velocities at t = 0: fluid[k].velocity inside block k's box (l0/2 beyond it, for the
+    jitter), the inlets' speeds on their inflow rows, rest elsewhere."""
+    u = np.zeros_like(x)
+    fluid = is_fluid(kind)
+    for b in case.fluid:
+        v = getattr(b, "velocity", None)
+        if v is None or getattr(b, "lower", None) is None:
+            continue
+        lo, hi = np.array(b.lower) - 0.5 * case.l0, np.array(b.upper) + 0.5 * case.l0
+        u[fluid & ((x >= lo) & (x <= hi)).all(axis=1)] = v
+    if case.inlets:
+        from .boundaries.openings import InletRows
+        for inlet in case.inlets:
+            rows = InletRows(inlet, case.l0, case.physics.gravity)
+            mine = np.flatnonzero(is_inflow(kind) & rows.mine(x))
+            col, _ = rows.place(x[mine], np.zeros(rows.ncol))
+            u[mine] = rows.velocities(col)
+    return u
 
 
 def next_free_id(frame, n_generated):

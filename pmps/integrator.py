@@ -70,12 +70,13 @@ class Stepper:
         self.state = None          # the last step's LocalState
         self.vmax = 0.0
 
-    def resume(self, t, step, removed=0):
+    def resume(self, t, step, removed=0, saved=None):
         """Go on from a saved state at time t after ``step`` steps, ``removed`` particles
-        having been removed before it (the particles given to the constructor are that
-        state): the next step is the one the run would have taken."""
+        having been removed before it, ``saved`` the boundaries' state of its frame (the
+        particles given to the constructor are that state): the next step is the one the
+        run would have taken."""
         self.t, self.step_count = float(t), int(step)
-        self.boundaries.resume(removed)
+        self.boundaries.resume(removed, saved)
         self.dt = self._next_dt()
 
     @property
@@ -169,6 +170,12 @@ class Stepper:
         if not self.boundaries.hooks["create"]:
             return
         new = Particles.concat(born, self.c.dim)
+        if new.n > 1:
+            # in position order, along the slab axis first: rank blocks then follow one
+            # global order, so a particle's id does not depend on the ranks or the cuts
+            axis = self.dist.axis
+            keys = [new.x[:, a] for a in reversed(range(self.c.dim)) if a != axis]
+            new = new.select(np.lexsort(keys + [new.x[:, axis]]))
         new.gid = self.ids.allocate(new.n)
         if not self.dist.any(new.n > 0):
             return
@@ -179,7 +186,7 @@ class Stepper:
 
     def _next_dt(self):
         case, c = self.case, self.c
-        fluid = self.parts.fluid
+        fluid = self.parts.moves     # the fluid and the inflow rows
         vmax = self.dist.max(np.sqrt((self.parts.u[fluid] ** 2).sum(axis=1)).max()
                              if fluid.any() else 0.0)
         self.vmax = vmax

@@ -9,13 +9,15 @@ from __future__ import annotations
 import numpy as np
 
 
-
-def monitor_values(case, parts, n_star, n0, dist):
-    """Values of the case's monitors for the owned particles (collective)."""
+def monitor_values(case, parts, n_star, n0, dist, counts=None):
+    """Values of the case's monitors for the owned particles (collective); ``counts``: the
+    boundaries' running counts, {("created" | "removed", name): n}."""
     out = []
     fluid = parts.fluid
     for m in case.monitors:
-        if m.type == "extent":
+        if m.type in GAUGES:
+            out.append(GAUGES[m.type](case, m, parts, dist, counts or {}))
+        elif m.type == "extent":
             band = fluid & (np.abs(parts.x[:, m.band_axis] - m.band_from) <= m.band * case.l0)
             if m.gap > 0:
                 # connected to the origin: the band's coordinates from every rank (a few
@@ -53,3 +55,45 @@ def connected_extent(values, origin, gap):
         return -np.inf
     broken = np.flatnonzero(np.diff(v) > gap)
     return float(v[broken[0]] if len(broken) else v[-1])
+
+
+# -- gauges (docs/boundaries.md) -------------------------------------------------
+def elevation(case, m, parts, dist, counts):
+    """The free surface at x = m.at: the highest fluid particle within m.band l0 of it
+    reached from the band's lowest (the bed) in steps of at most m.gap l0, plus l0/2 (the
+    half-height a particle stands for), minus m.origin [m]; nan when the band is dry."""
+    up = case.dim - 1
+    band = parts.fluid & (np.abs(parts.x[:, 0] - m.at) <= m.band * case.l0)
+    z = dist.gather(parts.x[band, up])
+    top = None
+    if z is not None:
+        z = np.concatenate(z)
+        if len(z):
+            top = (connected_extent(z, z.min(), m.gap * case.l0) if m.gap > 0 else z.max())
+    top = dist.bcast(top)
+    return float("nan") if top is None else top + 0.5 * case.l0 - m.origin
+
+
+def flux(case, m, parts, dist, counts):
+    """The volume flux per metre of width through m.line, positive towards its left:
+    l0^2 sum u.n / (2 band l0) over the moving particles (fluid and inflow rows) within
+    m.band l0 of the line and over its length [m^2/s] (each particle carries l0^2)."""
+    a, b = (np.array(p, dtype=float) for p in m.line)
+    length = float(np.linalg.norm(b - a))
+    t = (b - a) / length
+    n = np.array([-t[1], t[0]])
+    r = parts.x - a
+    along, s = r @ t, r @ n
+    half = m.band * case.l0
+    band = parts.moves & (np.abs(s) <= half) & (along >= 0) & (along <= length)
+    return dist.sum(float((parts.u[band] @ n).sum())) * case.l0 ** 2 / (2.0 * half)
+
+
+def running_count(case, m, parts, dist, counts):
+    """Particles created by the inlet, or removed by the outlet (or the domain box),
+    m.of, since t = 0."""
+    return float(counts.get((m.type, m.of), 0))
+
+
+GAUGES = {"elevation": elevation, "flux": flux, "created": running_count,
+          "removed": running_count}

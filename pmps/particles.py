@@ -12,18 +12,35 @@ import numpy as np
 FLUID = 0
 WALL = 1
 DUMMY = 2
-KIND_NAMES = {FLUID: "fluid", WALL: "wall", DUMMY: "dummy"}
+INFLOW = 3        # the inflow row next to the fluid (pmps.boundaries.inflow): in the PPE
+INFLOW_BACK = 4   # the inflow rows behind it: number density only, like dummy rows
+KIND_NAMES = {FLUID: "fluid", WALL: "wall", DUMMY: "dummy", INFLOW: "inflow",
+              INFLOW_BACK: "inflow_back"}
 
-# per kind code: moves with the flow (the rest are fixed solids: wall rows, dummy rows);
-# takes part in the Laplacian and has a PPE row (dummy rows only add number density)
-_MOVES = np.array([True, False, False])
-_IN_PPE = np.array([True, True, False])
-_WALL_ROW = np.array([False, True, False])
+# per kind code: fluid (the momentum equation moves it); moves at all (fluid, and the
+# inflow rows at their prescribed velocity; the rest are fixed solids: wall rows, dummy
+# rows); takes part in the Laplacian and has a PPE row (dummy rows and the inflow rows
+# behind the first only add number density); a wall row; an inflow row
+_FLUID = np.array([True, False, False, False, False])
+_MOVES = np.array([True, False, False, True, True])
+_IN_PPE = np.array([True, True, False, True, False])
+_WALL_ROW = np.array([False, True, False, False, False])
+_INFLOW = np.array([False, False, False, True, True])
 
 
 def is_fluid(kind):
     """Mask of the fluid particles among kind codes (any shape)."""
+    return _FLUID[kind]
+
+
+def moves(kind):
+    """Mask of the particles that move: fluid and inflow rows (prescribed velocity)."""
     return _MOVES[kind]
+
+
+def is_inflow(kind):
+    """Mask of the inflow particles (every row behind an inlet)."""
+    return _INFLOW[kind]
 
 
 def is_solid(kind):
@@ -32,7 +49,8 @@ def is_solid(kind):
 
 
 def in_ppe(kind):
-    """Mask of the particles in the Laplacian and the PPE (fluid and wall rows)."""
+    """Mask of the particles in the Laplacian and the PPE (fluid, wall rows, the first
+    inflow row)."""
     return _IN_PPE[kind]
 
 
@@ -47,7 +65,7 @@ class Particles:
     x: np.ndarray        # (N, d) position [m]
     u: np.ndarray        # (N, d) velocity [m/s]
     p: np.ndarray        # (N,) pressure [Pa]
-    kind: np.ndarray     # (N,) int8: FLUID, WALL, DUMMY
+    kind: np.ndarray     # (N,) int8: FLUID, WALL, DUMMY, INFLOW, INFLOW_BACK
     gid: np.ndarray      # (N,) int64 global id, unique over all ranks, never reused
     surface: np.ndarray = field(default=None)  # (N,) bool, free-surface (Dirichlet) flag of the last step
     wall: np.ndarray = field(default=None)     # (N,) int32 index of the case's wall entry, -1 for fluid
@@ -71,6 +89,10 @@ class Particles:
     @property
     def fluid(self):
         return is_fluid(self.kind)
+
+    @property
+    def moves(self):
+        return moves(self.kind)
 
     @property
     def solid(self):

@@ -63,7 +63,8 @@ class Run:
         self.stepper = Stepper(case, self.dist, parts, next_id=next_id)
         if frame is not None:
             # the ids missing from the frame were removed before it
-            self.stepper.resume(frame["time"], frame["step"], next_id - len(frame["id"]))
+            self.stepper.resume(frame["time"], frame["step"], next_id - len(frame["id"]),
+                                frame.get("boundaries"))
         self.status = "not started"
 
     def _columns(self):
@@ -94,7 +95,8 @@ class Run:
         sums = self.dist.sum(sums) if len(sums) else sums
         values = [swp / sw if sw > 0 else 0.0 for swp, sw in sums.reshape(-1, 2)]
         n_star = self.stepper.n_star if self.stepper.step_count else None
-        return values + monitor_values(self.case, p, n_star, self.stepper.c.n0, self.dist)
+        return values + monitor_values(self.case, p, n_star, self.stepper.c.n0, self.dist,
+                                       self.stepper.boundaries.counts())
 
     # -- the loop --------------------------------------------------------------
     def run(self):
@@ -125,7 +127,7 @@ class Run:
 
         def write_frame():
             with st.timers.phase("output"):
-                h5.write(st.t, st.step_count, st.parts, st.ids.next_id)
+                h5.write(st.t, st.step_count, st.parts, st.ids.next_id, st.boundaries.state())
                 if root:
                     write_xdmf(os.path.join(self.out_dir, "state.xdmf"), "state.h5",
                                h5.frames, case.dim)

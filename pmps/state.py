@@ -45,6 +45,7 @@ class LocalState:
         self.n_start = None             # n^t (re_n), when a stage needs it
         self.n_star = self.n_lap = self.w_lap = None   # at r*: n*, n*(re_lap), pair weights
         self.surface = None             # Dirichlet (P = 0) flags of the owned rows
+        self.p_fixed = None             # Dirichlet values where not 0 (an outlet's buffer)
         self.p = None                   # pressure of the owned rows
         self.system = None              # the assembled PPE (pmps.stages.pressure.System)
 

@@ -27,9 +27,17 @@ class DomainExit:
             self.escaped += [e for part in seen for e in part][:20 - len(self.escaped)]
         return bad
 
-    def resume(self, removed):
-        # the only boundary that removes particles so far: all of them left the domain
-        self.left = int(removed)
+    def counts(self):
+        return {("removed", "domain"): self.left}
+
+    def state(self):
+        return {"domain": {"left": self.left}}
+
+    def resume(self, removed, saved):
+        # frames written before the boundaries saved their counts: every particle removed
+        # before the frame left the domain (no other boundary removed any then)
+        mine = (saved or {}).get("domain")
+        self.left = int(mine["left"]) if mine else int(removed)
 
     def summary(self, dist):
         return {"particles_left_domain": self.left, "particles_left_domain_first": self.escaped}

@@ -11,8 +11,15 @@ Each boundary is an object that defines only the hooks it needs:
   removes any (decided collectively);
 - ``create(st) -> Particles | None``: particles to add on this rank (ids are given by
   the step); every rank calls it;
-- ``resume(removed)``: a restart, ``removed`` particles having gone before its frame;
+- ``resume(removed, saved)``: a restart, ``removed`` particles having gone before its
+  frame, ``saved`` the boundaries' ``state`` written with it (None in older frames);
+- ``state() -> dict``: what a frame must hold for a restart to go on exactly (the same on
+  every rank: an inlet's travelled distances, the counters), keyed by boundary;
+- ``counts() -> dict``: running counts, {("created" | "removed", name): n}, for monitors;
 - ``summary(dist) -> dict``: entries for summary.json (collective).
+
+The inflow rows advance in ``after_move`` (where the step's new positions are known) and
+the new rows come from ``create``; outlets and the domain box remove in ``remove``.
 
 A case builds only the boundaries it uses (:func:`build`), so a closed tank pays nothing
 for inflow code, a 3D case nothing for 2D wall checks.
@@ -21,12 +28,14 @@ from __future__ import annotations
 
 from ..stages.registry import get
 from .domain import DomainExit
+from .inflow import Inlet
+from .outflow import BufferedOutlet, Outlet
 from .penetration import Penetration
 from .reflection import Reflection
 from .wall_pressure import ExtrapolatedWallPressure
 
 HOOKS = ("surface", "after_solve", "after_move", "after_step", "remove", "create", "resume",
-         "summary")
+         "state", "counts", "summary")
 
 
 class Boundaries:
@@ -64,14 +73,30 @@ class Boundaries:
         """New particles of this rank from every boundary that creates some (a list)."""
         return [p for p in (hook(st) for hook in self.hooks["create"]) if p is not None]
 
-    def resume(self, removed):
+    def resume(self, removed, saved=None):
         for hook in self.hooks["resume"]:
-            hook(removed)
+            hook(removed, saved)
+
+    def state(self):
+        out = {}
+        for hook in self.hooks["state"]:
+            out.update(hook())
+        return out
+
+    def counts(self):
+        out = {}
+        for hook in self.hooks["counts"]:
+            out.update(hook())
+        return out
 
     def summary(self, dist):
         out = {}
         for hook in self.hooks["summary"]:
-            out.update(hook(dist))
+            for k, v in hook(dist).items():   # several inlets share the "inlets" entry
+                if isinstance(v, dict) and isinstance(out.get(k), dict):
+                    out[k].update(v)
+                else:
+                    out[k] = v
         return out
 
 
@@ -88,5 +113,7 @@ def build(setup, extra=()):
             if s.wall_reflection:
                 out.append(Reflection(setup))
             out.append(Penetration(setup))
+    out += [Inlet(setup, e) for e in case.inlets]
+    out += [(BufferedOutlet if e.buffer > 0 else Outlet)(setup, e) for e in case.outlets]
     out.append(DomainExit(setup))
     return Boundaries(list(out) + list(extra))

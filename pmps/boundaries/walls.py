@@ -8,6 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import operators as ops
+from ..particles import is_wall_row, moves
 from ..stages.registry import register
 
 
@@ -45,10 +46,11 @@ class SingleLayer:
         wall_surface near_surface only where a free-surface fluid particle is within re_n:
         a covered corner, whose n* is low for geometric reasons, stays in the PPE)."""
         c, n, near = self.c, st.n, st.near
-        active = ops.any_neighbour(st.x, near.ptr, near.idx, n, st.fluid, c.re_n)
+        # water that moves activates a wall particle: the fluid and the inflow rows
+        active = ops.any_neighbour(st.x, near.ptr, near.idx, n, moves(st.kind), c.re_n)
         beta = self.beta[np.maximum(st.parts.wall, 0)]
         thin = st.n_star < beta * c.n0
         if self.near_surface:
             (free,) = st.exchange(flags & st.fluid_owned)
             thin &= ops.any_neighbour(st.x, near.ptr, near.idx, n, free, c.re_n)
-        return np.where(~st.fluid_owned, ~active | thin, flags)
+        return np.where(is_wall_row(st.parts.kind), ~active | thin, flags)

@@ -12,10 +12,10 @@ exits with status 2 before anything is written.
 from .keys import REQUIRED, CaseError, Key, Section, declared, leaves
 from .load import apply_override, build, from_dict, load, parse_override, reference
 from .presets import PRESETS
-from .schema import (Case, Domain, Fluid, Monitor, Output, Parallel, Particles, Physics,
-                     Probe, Scheme, Solver, Time, Wall)
+from .schema import (Case, Domain, Fluid, Inlet, Monitor, Outlet, Output, Parallel,
+                     Particles, Physics, Probe, Scheme, Solver, Time, Wall)
 
 __all__ = ["Case", "CaseError", "load", "from_dict", "reference", "parse_override",
            "apply_override", "build", "declared", "leaves", "Key", "Section", "REQUIRED",
            "PRESETS", "Domain", "Particles", "Fluid", "Wall", "Physics", "Scheme", "Time",
-           "Output", "Probe", "Monitor", "Solver", "Parallel"]
+           "Output", "Probe", "Monitor", "Solver", "Parallel", "Inlet", "Outlet"]

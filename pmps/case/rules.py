@@ -75,6 +75,52 @@ def _walls(c):
                     raise CaseError(f"{path}.points[{k + 1}]: repeats the point before it")
 
 
+def _opening(c, section, prefix):
+    """inlets and outlets: 2D, a segment of two distinct points inside the domain, at least
+    l0 long; names (default <prefix><k>) unique over both sections."""
+    dim = dimension(c)
+    taken = [b["name"] for b in c.get("inlets", ())] if section == "outlets" else []
+    for i, b in enumerate(c[section]):
+        path = f"{section}[{i}]"
+        if dim != 2:
+            raise CaseError(f"{path}: inlets and outlets are two-dimensional for now (domain "
+                            f"has {dim} axes)")
+        if b["name"] is None:
+            b["name"] = f"{prefix}{i}"
+        if b["name"] in taken or b["name"] == "domain":
+            raise CaseError(f"{path}.name: expected a name unique among inlets and outlets "
+                            f"(not 'domain'), got {b['name']!r}")
+        taken.append(b["name"])
+        pts = b["points"]
+        if len(pts) != 2:
+            raise CaseError(f"{path}.points: expected the two ends of a line, got {len(pts)} "
+                            "points")
+        length = math.dist(pts[0], pts[1])
+        if length < c["particles"]["l0"] * (1 - 1e-9):
+            raise CaseError(f"{path}.points: expected a line at least l0 = "
+                            f"{c['particles']['l0']} m long, got {length:.4g} m")
+        for k, p in enumerate(pts):
+            if not inside(p, c["domain"]):
+                raise CaseError(f"{path}.points[{k}]: {list(p)} is outside the domain")
+
+
+@rule("inlets")
+def _inlets(c):
+    _opening(c, "inlets", "inlet")
+
+
+def _inlet_rows(c):
+    # (after the scheme: its re_lap) enough rows to fill re_lap behind the line
+    for b in c["inlets"]:
+        if b["rows"] is None:
+            b["rows"] = max(1, math.ceil(c["scheme"]["re_lap"] - 1e-9))
+
+
+@rule("outlets")
+def _outlets(c):
+    _opening(c, "outlets", "outlet")
+
+
 @rule("physics")
 def _physics(c):
     if c["physics"]["gravity"] is None:
@@ -133,6 +179,7 @@ def _monitors(c):
         _column_name(f"monitors[{i}]", m["name"], _column_names(c, monitors[:i]))
         if m["band_axis"] is None:
             m["band_axis"] = dim - 1 if m["axis"] == 0 else 0
+        _gauge(c, i, m, dim)
         for k in ("axis", "band_axis"):
             if m[k] >= dim:
                 raise CaseError(f"monitors[{i}].{k}: expected an axis below {dim}, got {m[k]}")
@@ -143,6 +190,34 @@ def _monitors(c):
                                 + ", ".join(REFERENCES) + f", got {m['reference']!r}")
             if m["scale"] is None:
                 raise CaseError(f"monitors[{i}].scale: missing (needed with reference)")
+
+
+def _gauge(c, i, m, dim):
+    """The keys of the gauge monitors (elevation, flux, created, removed)."""
+    path = f"monitors[{i}]"
+    if m["gap"] is None:
+        m["gap"] = 2.0 if m["type"] == "elevation" else 0.0
+    need = {"elevation": "at", "flux": "line", "created": "of", "removed": "of"}.get(m["type"])
+    for k in ("at", "line", "of"):
+        if m[k] is not None and k != need:
+            raise CaseError(f"{path}.{k}: not used by type {m['type']}")
+    if need is None:
+        return
+    if dim != 2:
+        raise CaseError(f"{path}.type: {m['type']} monitors are two-dimensional for now")
+    if m[need] is None:
+        raise CaseError(f"{path}.{need}: missing (required for type {m['type']})")
+    if need == "line" and (len(m["line"]) != 2 or math.dist(*m["line"]) == 0.0):
+        raise CaseError(f"{path}.line: expected two distinct points")
+    if need == "of":
+        names = [b["name"] for b in c["inlets" if m["type"] == "created" else "outlets"]]
+        if m["type"] == "removed":
+            names.append("domain")
+        if m["of"] not in names:
+            what = "an inlet" if m["type"] == "created" else "an outlet (or domain)"
+            raise CaseError(f"{path}.of: expected the name of {what}: one of "
+                            + (", ".join(names) or "(none in this case)")
+                            + f", got {m['of']!r}")
 
 
 @rule("parallel")
@@ -159,6 +234,7 @@ def _parallel(c):
 
 def finish(c):
     """The rules run once every section is validated."""
+    _inlet_rows(c)
     for i, b in enumerate(c["fluid"]):
         if not (inside(b["lower"], c["domain"]) and inside(b["upper"], c["domain"])):
             raise CaseError(f"fluid[{i}]: block {list(b['lower'])}..{list(b['upper'])} "

@@ -42,6 +42,9 @@ class Fluid:
                        "particles sit at cell centres (l0/2 inside each face): floor(L/l0) "
                        "particles along a side of length L, so a side that is not a whole "
                        "number of l0 is filled short of its upper face.", "m")
+    velocity: tuple | None = key("vector", None, "Initial velocity of the block's particles "
+                                 "(water flowing into an outlet, a channel at its inflow "
+                                 "speed); default at rest.", "m/s")
 
 
 @dataclass(frozen=True)
@@ -64,6 +67,61 @@ class Wall:
                           "direction of travel on which the fluid lies.")
     beta: float = key("fraction", 0.5, "single_layer walls: an active wall particle of this "
                       "wall is a surface (P = 0) particle when n* < beta n0 (eq. 29).")
+
+
+@dataclass(frozen=True)
+class Inlet:
+    """Inflow boundaries (2D; docs/boundaries.md): rows of inflow particles behind a line
+    move into the fluid at a prescribed velocity. The row next to the fluid has a PPE row
+    (it gets pressure, its velocity stays prescribed), the rows behind it only add number
+    density; when the rows have travelled l0 the first row becomes fluid and a new row is
+    made at the back, with fresh global ids."""
+    name: str | None = key("str", None, "Name of the inlet in summary.json and in created "
+                           "monitors; default inlet<k>.")
+    points: tuple = key("points", REQUIRED, "The two ends of the inlet line (a physical "
+                        "surface like a fluid block's face: the first fluid row is l0/2 in "
+                        "front of it, the inflow rows at l0/2, 3l0/2, ... behind it); its "
+                        "length is filled with floor(L/l0) columns.", "m")
+    fluid_side: str = key(choice("left", "right"), "left", "The side of the direction of "
+                          "travel from the first point to the second on which the fluid "
+                          "lies: the flow goes that way, normal to the line.")
+    velocity: float = key("float+", REQUIRED, "Mean inflow speed along the line's normal "
+                          "(the discharge per metre of width is velocity times the line's "
+                          "length).", "m/s")
+    profile: str = key(choice("uniform", "power"), "uniform", "uniform: every column at "
+                       "`velocity`; power: u(z) proportional to (z/L)^exponent, z from the "
+                       "line's lower end (the bed), scaled so that the mean over the "
+                       "columns is `velocity` (1/7: a turbulent channel's profile).")
+    exponent: float = key("float+", 1.0 / 7.0, "power profile: the exponent.")
+    rows: int = key("int+", None, "Rows of inflow particles; default ceil(re_lap), enough "
+                    "to fill re_lap behind the line.")
+
+
+@dataclass(frozen=True)
+class Outlet:
+    """Outflow boundaries (2D; docs/boundaries.md): a fluid particle that crosses the line
+    is removed (its id is never reused) and counted; optionally a buffer band before the
+    line holds hydrostatic pressure under the local free surface, so the outlet passes the
+    flow on instead of pulling it down to atmospheric pressure."""
+    name: str | None = key("str", None, "Name of the outlet in summary.json and in removed "
+                           "monitors; default outlet<k>.")
+    points: tuple = key("points", REQUIRED, "The two ends of the outlet line; a fluid "
+                        "particle beyond it (within its length) is removed.", "m")
+    fluid_side: str = key(choice("left", "right"), "left", "The side of the direction of "
+                          "travel from the first point to the second on which the fluid "
+                          "lies (the flow leaves towards the other).")
+    buffer: float = key("float0+", 0.0, "Width of the buffer band before the line: its fluid "
+                        "particles are Dirichlet rows of the PPE at P = rho g (eta - z), eta "
+                        "l0/2 above the highest fluid particle within l0 horizontally (a "
+                        "zero-gradient, "
+                        "hydrostatic outlet), and they keep the velocity they came in "
+                        "with; 0: no buffer (the fluid at the line sees a free surface and "
+                        "drains out as over a free overfall).", "l0")
+    level: float | None = key("float", None, "buffer: the water level the outlet holds (a "
+                              "tailwater elevation, as the elevation gauge reads it): eta = "
+                              "level instead of the local free surface, so a subcritical "
+                              "channel has its downstream control; default: none (the "
+                              "level may drift).", "m")
 
 
 @dataclass(frozen=True)
@@ -194,12 +252,21 @@ class Probe:
 class Monitor:
     """Quantities written to probes.csv beside the probes, every probe row."""
     name: str = key("str", REQUIRED, "Column header in probes.csv.")
-    type: str = key(choice("extent", "density", "kinetic_energy"), REQUIRED,
+    type: str = key(choice("extent", "density", "kinetic_energy", "elevation", "flux",
+                           "created", "removed"), REQUIRED,
                     "extent: the largest coordinate along `axis` of the fluid particles that "
                     "lie within `band` l0 of `band_from` along `band_axis`, minus `origin` "
                     "[m] (a surge front, a residual column height); density: the mean n*/n0 "
                     "over interior (non-surface) fluid particles [-]; kinetic_energy: sum of "
-                    "rho l0^d |u|^2 / 2 over fluid particles [J, per metre of depth in 2D].")
+                    "rho l0^d |u|^2 / 2 over fluid particles [J, per metre of depth in 2D]; "
+                    "elevation (2D): the free surface at x = `at`, the highest fluid particle "
+                    "within `band` l0 of it reached from the lowest (the bed) in steps of at "
+                    "most `gap` l0, plus l0/2, minus `origin` [m] (origin = a crest's "
+                    "elevation: the head over the crest); flux (2D): the volume flux per "
+                    "metre of width through `line`, l0^2 sum u.n / (2 band l0) over the "
+                    "fluid and inflow particles within `band` l0 of the line [m^2/s]; "
+                    "created, removed: the running count of particles an inlet created or an "
+                    "outlet removed (`of`; removed of `domain`: those that left the domain).")
     axis: int = key("int0+", 0, "extent: the axis measured along.")
     band_axis: int = key("int0+", None, "extent: the axis of the band (default: the last axis "
                          "if `axis` is 0, else axis 0).")
@@ -208,12 +275,21 @@ class Monitor:
     band: float = key("float+", 2.0, "extent: width of the band.", "l0")
     origin: float = key("float", 0.0, "extent: the value is measured from this coordinate.",
                         "m")
-    gap: float = key("float0+", 0.0, "extent: the longest empty stretch the walk from `origin` "
-                     "up through the band's particles may cross; when > 0, only particles so "
-                     "connected to `origin` count (a splash droplet above the column is not "
-                     "its top); 0: the largest coordinate in the band.", "l0")
+    gap: float = key("float0+", None, "extent and elevation: the longest empty stretch the "
+                     "walk from `origin` (elevation: from the bed) up through the band's "
+                     "particles may cross; when > 0, only particles so connected count (a "
+                     "splash droplet above the column is not its top); 0: the largest "
+                     "coordinate in the band. Default 0 for extent, 2 for elevation.", "l0")
     particle_radius: bool = key("bool", False, "extent: add l0/2, the half-width a particle "
                                 "stands for, to the furthest particle centre.")
+    at: float | None = key("float", None, "elevation: the gauge's position along axis 0.",
+                           "m")
+    line: tuple | None = key("points", None, "flux: the two ends of the line; the flux counts "
+                             "positive towards the left of the direction of travel from the "
+                             "first to the second (the way an inlet drawn the same way "
+                             "flows).", "m")
+    of: str | None = key("str", None, "created: the inlet's name; removed: the outlet's name, "
+                         "or domain.")
     reference: str | None = key("str", None, "Reference data to plot against (a file of "
                                 "pmps/data, e.g. martin_moyce_1952_front_n2_2_table2.csv).")
     scale: float | None = key("float+", None, "Length scale of the reference data; the "
@@ -256,6 +332,8 @@ class Case:
     particles: Particles = section(Particles)
     fluid: tuple = section(Fluid, many=True)
     walls: tuple = section(Wall, many=True)
+    inlets: tuple = section(Inlet, many=True)
+    outlets: tuple = section(Outlet, many=True)
     physics: Physics = section(Physics)
     scheme: Scheme = section(Scheme)
     time: Time = section(Time)

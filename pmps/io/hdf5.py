@@ -5,10 +5,13 @@ Layout (N particles in the frame, d dimensions):
     /frames/000042/position  (N, d) float64  [m]
                   /velocity  (N, d) float64  [m/s]
                   /pressure  (N,)   float64  [Pa]
-                  /kind      (N,)   int8     0 fluid, 1 wall, 2 dummy
+                  /kind      (N,)   int8     0 fluid, 1 wall, 2 dummy, 3 inflow (the row in
+                                             the PPE), 4 inflow_back (the rows behind it)
                   /id        (N,)   int64    global particle id
                   /surface   (N,)   uint8    1 where the particle was a free-surface (P = 0) particle
-                  attrs: time [s], step, next_id (the first global id not yet used)
+                  attrs: time [s], step, next_id (the first global id not yet used),
+                         boundaries (JSON: the open boundaries' state and the counts of
+                         particles created and removed, pmps.boundaries.hooks)
     attrs of /: case (the validated case as JSON), dim, l0, ranks
 
 Rows are in rank order (rank 0's particles first); sort by /id to follow particles.
@@ -58,7 +61,7 @@ class StateFile:
                 self._next = int(name) + 1
         self.f.flush()
 
-    def write(self, t, step, parts, next_id):
+    def write(self, t, step, parts, next_id, boundaries=None):
         n = parts.n
         offset = self.dist.exscan(n)
         total = self.dist.sum(n)
@@ -78,6 +81,8 @@ class StateFile:
                 ds[...] = a
         # time and step last: a frame without them was cut short (read_last_frame skips it)
         g.attrs["next_id"] = int(next_id)
+        if boundaries:
+            g.attrs["boundaries"] = json.dumps(boundaries)
         g.attrs["time"] = t
         g.attrs["step"] = step
         self.f.flush()
@@ -107,6 +112,7 @@ def read_last_frame(path):
         d["time"] = float(g.attrs["time"])
         d["step"] = int(g.attrs["step"])
         d["next_id"] = int(g.attrs["next_id"]) if "next_id" in g.attrs else None
+        d["boundaries"] = json.loads(g.attrs["boundaries"]) if "boundaries" in g.attrs else None
     return d
 
 
@@ -129,5 +135,6 @@ def read_frames(path):
             d = {k: g[k][...] for k in FIELDS}
             d["time"] = float(g.attrs["time"])
             d["step"] = int(g.attrs["step"])
+            d["boundaries"] = json.loads(g.attrs["boundaries"]) if "boundaries" in g.attrs else None
             out.append(d)
     return out

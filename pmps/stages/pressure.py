@@ -54,8 +54,12 @@ class Pressure:
         diag_extra = np.full(st.n, self.compressibility * c.rho / st.dt ** 2)
         unknown = self.number(st.in_ppe_owned)
         rows = unknown >= 0
+        fixed = st.p_fixed     # Dirichlet values other than 0 (None: all 0)
         for _attempt in range(2):
-            unk, dirichlet = st.exchange(unknown, surface)
+            if fixed is None:
+                unk, dirichlet = st.exchange(unknown, surface)
+            else:
+                unk, dirichlet, fixed_local = st.exchange(unknown, surface, fixed)
             with self.timers.phase("assembly"):
                 ptr, cols, vals, diag_w = ppe_rows(
                     st.w_lap, st.wide.ptr, st.wide.idx, st.n, unk, dirichlet, st.in_ppe,
@@ -66,7 +70,11 @@ class Pressure:
             surface = surface.copy()
             surface[np.flatnonzero(rows)[isolated]] = True
         free = rows & ~surface
-        b = np.where(free, rhs, 0.0)[rows]
+        b = np.where(free, rhs, 0.0)
+        if fixed is not None:
+            b += dirichlet_rhs(st.w_lap, st.wide.ptr, st.wide.idx, st.n, unk, dirichlet,
+                               st.in_ppe, fixed_local, c.lap_coef, c.lap_coef * c.n0_lap)
+        b = b[rows]
         st.system = System(unk, dirichlet, rows, ptr, cols, vals, b)
         guess = np.where(free, st.parts.p, 0.0)[rows] if self.warm_start else None
         with self.timers.phase("solve"):
@@ -75,8 +83,32 @@ class Pressure:
         self.iterations.append(its)
         p = np.zeros(st.n)
         p[rows] = sol
-        p[~free] = 0.0
+        p[~free] = 0.0 if fixed is None else fixed[~free]
         return p, surface
+
+
+@numba.njit(cache=True)
+def dirichlet_rhs(w_pair, indptr, indices, nrows, unknown, dirichlet, in_lap, fixed, coef,
+                  dirichlet_diag):
+    """What Dirichlet values ``fixed`` (local, ghosts too) add to the right-hand side of the
+    rows of :func:`ppe_rows`: a Dirichlet row's own value times its diagonal, and for a
+    free row coef sum_j w_ij fixed_j over its Dirichlet neighbours j in the Laplacian (the
+    matrix leaves those columns out).  Rows without an unknown get 0."""
+    b = np.zeros(nrows)
+    for i in range(nrows):
+        if unknown[i] < 0:
+            continue
+        if dirichlet[i]:
+            b[i] = dirichlet_diag * fixed[i]
+            continue
+        acc = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if w_pair[q] == 0.0 or not in_lap[j] or not dirichlet[j]:
+                continue
+            acc += w_pair[q] * fixed[j]
+        b[i] = coef * acc
+    return b
 
 
 @numba.njit(cache=True, inline="always")
