@@ -30,8 +30,8 @@ outlets:
 scheme:
   preset: improved
 time:
-  end: 3.0
-  dt_max: 1.0e-3
+  end: 2.0
+  dt_max: 2.0e-3
 output:
   interval: 0.1
   probe_interval: 0.01

@@ -134,3 +134,30 @@ def high_pass_rms(t, v, window):
     hi = np.searchsorted(t, t + window / 2, side="right")
     mean = (c[hi] - c[lo]) / np.maximum(hi - lo, 1)
     return float(np.sqrt(np.mean((v - mean) ** 2)))
+
+
+def mass_balance(run_dir, window, l0, q_in="q_in", q_out="q_out", created="created",
+                 removed="removed"):
+    """An open channel's balance over ``window`` = (t0, t1) [s] from its gauges (monitor
+    columns of probes.csv) and frames, per metre of width:
+
+    - ``q_in``, ``q_out``: the flux gauges' means over the window [m^2/s];
+    - ``q_created``, ``q_removed``: the particles the inlet made and the outlet removed
+      in the window times l0^2, over its length [m^2/s];
+    - ``volume_start``, ``volume_end``: fluid particles times l0^2 in the frames nearest
+      t0 and t1 [m^2], and ``volume_drift`` their difference over the window [m^2/s].
+    """
+    pr = read_probes(run_dir)
+    t = pr["time"]
+    m = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
+    i0, i1 = np.flatnonzero(m)[[0, -1]]
+    span = t[i1] - t[i0]
+    frames = read_frames(os.path.join(run_dir, "state.h5"))
+    times = np.array([f["time"] for f in frames])
+    f0, f1 = (frames[int(np.argmin(np.abs(times - w)))] for w in window)
+    v0, v1 = (float(is_fluid(f["kind"]).sum()) * l0 ** 2 for f in (f0, f1))
+    return {"q_in": float(pr[q_in][m].mean()), "q_out": float(pr[q_out][m].mean()),
+            "q_created": (pr[created][i1] - pr[created][i0]) * l0 ** 2 / span,
+            "q_removed": (pr[removed][i1] - pr[removed][i0]) * l0 ** 2 / span,
+            "volume_start": v0, "volume_end": v1,
+            "volume_drift": (v1 - v0) / max(f1["time"] - f0["time"], 1e-300)}

@@ -299,9 +299,9 @@ def test_to_dict_is_a_case_file_of_the_same_case(path, preset):
     again = from_dict(yaml.safe_load(text))
     assert again.to_dict() == case.to_dict()
     assert list(case.to_dict()) == [name for name, _ in C.declared(C.Case)]
-    assert list(case.to_dict()) == ["name", "domain", "particles", "fluid", "walls", "physics",
-                                    "scheme", "time", "output", "probes", "monitors", "solver",
-                                    "parallel"]
+    assert list(case.to_dict()) == ["name", "domain", "particles", "fluid", "walls", "inlets",
+                                    "outlets", "physics", "scheme", "time", "output", "probes",
+                                    "monitors", "solver", "parallel"]
 
 
 def test_schema_reference_lists_every_key():

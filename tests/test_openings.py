@@ -210,31 +210,42 @@ def test_elevation_ignores_a_droplet_above_the_water():
 SHORT = ("--quiet", "--set", "output.interval=0.05", "--set", "output.probe_interval=0.01")
 
 
-def test_the_inlet_makes_rows_and_the_outlet_removes_with_fresh_ids(tmp_path):
+def test_the_channel_makes_rows_removes_with_fresh_ids_and_keeps_its_volume(tmp_path):
+    """300 steps (0.6 s) of cases/channel.yaml: the start-up, when the water settles
+    under gravity and the outlet lags (measured over 0.5-1.5 s: removed/made 0.925), so
+    the balance is asked loosely here; docs/boundaries.md has the settled figures."""
+    from pmps.analysis import mass_balance
     out = tmp_path / "run"
-    r = pmps_cli(CHANNEL, "--out", out, "--set", "time.end=0.1", *SHORT)
+    r = pmps_cli(CHANNEL, "--out", out, "--set", "time.end=0.6", *SHORT)
     assert r.returncode == 0, r.stderr
     s = json.loads((out / "summary.json").read_text())
     frames = read_frames(out / "state.h5")
     n0 = sum(s["particles_initial"].values())
     made = s["inlets"]["in"]["created"]
-    # 0.1 s at 0.1 m/s is 2 l0 of travel: two new rows of 10 columns, two turned to fluid
-    assert made == 20 and s["inlets"]["in"]["became_fluid"] == 20
+    # 0.6 s at 0.1 m/s is 12 l0 of travel: 12 rows of 10 columns (the last one may fall
+    # a step after t = 0.6 by round-off in the travelled distance)
+    assert made in (110, 120) and s["inlets"]["in"]["became_fluid"] == made
     assert s["particles_final"]["inflow"] == 10 and s["particles_final"]["inflow_back"] == 30
     last = frames[-1]
     ids = last["id"]
     assert len(np.unique(ids)) == len(ids)
-    new = np.sort(ids[ids >= n0])
-    assert np.array_equal(new, n0 + np.arange(made))          # fresh, consecutive
+    assert np.array_equal(np.sort(ids[ids >= n0]), n0 + np.arange(made))   # fresh, in turn
     removed = s["outlets"]["out"]["removed"]
-    assert removed > 0 and s["particles_left_domain"] == 0
-    # every id ever used is either in the last frame or was removed
-    assert len(ids) + removed == n0 + made
+    assert len(ids) + removed == n0 + made         # every id is in the frame or was removed
     assert last["boundaries"]["inlet in"]["created"] == made
     assert last["boundaries"]["outlet out"]["removed"] == removed
+    # nothing leaves but through the outlet; nothing passes the bed
+    assert s["particles_left_domain"] == 0 and s["inlets"]["in"]["backflow_removed"] == 0
     assert s["wall_penetration"]["max_count"] == 0
     pr = np.genfromtxt(out / "probes.csv", delimiter=",", names=True)
-    assert pr["created"][-1] == made and pr["removed"][-1] == removed
+    assert pr["created"][-1] == made and pr["removed"][-1] == removed and pr["lost"][-1] == 0
+    # the volume stays within 2 % of the initial 800 particles at every frame
+    fluid = np.array([(f["kind"] == FLUID).sum() for f in frames])
+    assert np.abs(fluid / 800.0 - 1.0).max() < 0.02, fluid
+    m = mass_balance(out, (0.1, 0.6), L0)
+    assert abs(m["q_in"] / 0.005 - 1.0) < 0.01, m          # the inlet's gauge reads U h
+    assert abs(m["q_out"] / m["q_in"] - 1.0) < 0.1, m
+    assert abs(m["q_removed"] / m["q_created"] - 1.0) < 0.1, m
 
 
 def test_a_restart_continues_the_inflow_exactly(tmp_path):
@@ -270,3 +281,27 @@ def test_a_case_without_open_boundaries_builds_none():
     assert not names & {"Inlet", "Outlet", "BufferedOutlet"}
     x, kind, _ = geometry.generate(case)
     assert not is_inflow(kind).any()
+
+
+def test_a_restart_with_a_varying_time_step_continues_the_inflow(tmp_path):
+    """Courant 0.02 makes dt follow the fastest particle (about 0.8 ms, varying): the
+    columns' travel is summed over unequal steps, and the restarted run still makes the
+    same particles with the same ids (its frames after the restart fall at other times,
+    so the final frames are compared)."""
+    var = ("--set", "time.courant=0.02")
+    a, b = tmp_path / "stopped", tmp_path / "straight"
+    assert pmps_cli(CHANNEL, "--out", a, "--set", "time.end=0.05", *SHORT, *var).returncode == 0
+    r = pmps_cli(CHANNEL, "--out", a, "--set", "time.end=0.12", "--restart", *SHORT, *var)
+    assert r.returncode == 0, r.stderr
+    assert pmps_cli(CHANNEL, "--out", b, "--set", "time.end=0.12", *SHORT, *var).returncode == 0
+    fb = read_frames(b / "state.h5")
+    dts = [(g["time"] - f["time"]) / (g["step"] - f["step"]) for f, g in zip(fb, fb[1:])]
+    assert max(dts) > 1.01 * min(dts), dts                 # the time step did vary
+    x, y = read_frames(a / "state.h5")[-1], fb[-1]
+    assert x["step"] == y["step"] and abs(x["time"] - y["time"]) < 1e-12
+    ox, oy = np.argsort(x["id"]), np.argsort(y["id"])
+    assert np.array_equal(x["id"][ox], y["id"][oy]) and np.array_equal(x["kind"][ox], y["kind"][oy])
+    assert np.abs(x["position"][ox] - y["position"][oy]).max() < 1e-7
+    assert x["boundaries"]["inlet in"]["created"] == y["boundaries"]["inlet in"]["created"] > 0
+    assert np.allclose(x["boundaries"]["inlet in"]["travel"], y["boundaries"]["inlet in"]["travel"],
+                       rtol=0, atol=1e-12)

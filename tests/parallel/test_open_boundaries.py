@@ -1,0 +1,117 @@
+"""Inlets and outlets on several ranks (docs/boundaries.md): a short channel whose slabs
+are cut across the inlet line (parallel.axis 1: the cuts are horizontal, so the inlet's
+columns lie on every rank) makes the same rows, with the same fresh ids, turns the same
+particles into fluid and removes the same ones at the outlet as on one rank; a run
+stopped at a frame and restarted goes on with the same particles, ids and inlet state as
+the run that never stopped.  Every rank asserts the same broadcast verdict."""
+import copy
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from pmps.case import from_dict
+from pmps.initial import initial_particles
+from pmps.integrator import Stepper
+from pmps.io.hdf5 import read_frames
+from pmps.parallel import Distributor
+from pmps.run import Run
+
+pytestmark = pytest.mark.mpi
+STEPS = 120       # 0.12 s at dt = 1 ms: the columns travel 2.4 l0, two rows made
+
+SHORT_CHANNEL = {
+    "name": "short_channel",
+    "domain": {"lower": [-0.04, -0.03], "upper": [0.14, 0.12]},
+    "particles": {"l0": 0.005},
+    "fluid": [{"lower": [0.0, 0.0], "upper": [0.1, 0.05], "velocity": [0.1, 0.0]}],
+    "walls": [{"type": "polyline", "points": [[-0.03, 0.0], [0.13, 0.0]]}],
+    "inlets": [{"name": "in", "points": [[0.0, 0.05], [0.0, 0.0]], "velocity": 0.1}],
+    "outlets": [{"name": "out", "points": [[0.1, 0.0], [0.1, 0.1]], "buffer": 4.0,
+                 "level": 0.05}],
+    "time": {"end": 0.12, "dt_max": 1.0e-3},
+    "output": {"interval": 0.03, "progress": 0},
+    "solver": {"options": {"ksp_rtol": 1.0e-12}},
+    "parallel": {"axis": 1},
+}
+
+
+def stepped(comm):
+    case = from_dict(copy.deepcopy(SHORT_CHANNEL))
+    dist = Distributor(comm, axis=case.parallel.axis)
+    st = Stepper(case, dist, initial_particles(case, dist))
+    for _ in range(STEPS):
+        st.step()
+    p = st.parts
+    got = comm.gather((p.gid, p.x, p.kind), root=0)
+    inlet = next(o for o in st.boundaries.objects if type(o).__name__ == "Inlet")
+    if comm.rank != 0:
+        return None
+    gid = np.concatenate([g for g, _, _ in got])
+    o = np.argsort(gid)
+    return (gid[o], np.concatenate([x for _, x, _ in got])[o],
+            np.concatenate([k for _, _, k in got])[o], st.ids.next_id,
+            st.boundaries.state(), inlet.travel.copy())
+
+
+def test_inflow_and_outflow_on_any_number_of_ranks(comm):
+    mine = stepped(comm)
+    ok, msg = True, ""
+    if comm.rank == 0:
+        ref = stepped(MPI.COMM_SELF)
+        gid, x, kind, next_id, state, travel = mine
+        made = state["inlet in"]["created"]
+        if made != 20 or state["inlet in"]["converted"] != 20:
+            ok, msg = False, f"expected 20 particles made and turned fluid, got {state}"
+        elif state != ref[4] or next_id != ref[3]:
+            ok, msg = False, f"state {state}, next id {next_id}; one rank: {ref[4]}, {ref[3]}"
+        elif not np.array_equal(gid, ref[0]):
+            ok, msg = False, (f"ids differ from the one-rank run: {len(gid)} against "
+                              f"{len(ref[0])}, {len(np.setxor1d(gid, ref[0]))} not shared")
+        elif not np.array_equal(kind, ref[2]):
+            ok, msg = False, "kinds differ from the one-rank run"
+        elif state["outlet out"]["removed"] == 0:
+            ok, msg = False, "the outlet removed nothing"
+        else:
+            dx = np.abs(x - ref[1]).max()
+            print(f"\n{comm.size} rank(s): {made} made, {state['outlet out']['removed']} "
+                  f"removed, max |dx| against one rank {dx:.2e} m")
+            ok, msg = dx < 1e-8, f"positions differ from the one-rank run by {dx:.3g} m"
+    ok, msg = comm.bcast((ok, msg), root=0)
+    assert ok, msg
+
+
+def test_a_restart_continues_the_inflow_on_any_number_of_ranks(comm, shared_tmp):
+    def run(out, end, restart=False):
+        raw = copy.deepcopy(SHORT_CHANNEL)
+        raw["time"]["end"] = end
+        case = from_dict(raw)
+        r = Run(case, str(out), Distributor(comm, axis=case.parallel.axis), quiet=True,
+                restart=restart)
+        r.run()
+        return r
+
+    a, b = shared_tmp / "stopped", shared_tmp / "straight"
+    run(a, 0.06)
+    ra = run(a, 0.12, restart=True)
+    rb = run(b, 0.12)
+    ok, msg = True, ""
+    if comm.rank == 0:
+        fa, fb = read_frames(a / "state.h5"), read_frames(b / "state.h5")
+        la, lb = fa[-1], fb[-1]
+        oa, ob = np.argsort(la["id"]), np.argsort(lb["id"])
+        if [f["time"] for f in fa] != [f["time"] for f in fb]:
+            ok, msg = False, "frame times differ"
+        elif not np.array_equal(la["id"][oa], lb["id"][ob]):
+            ok, msg = False, (f"ids differ: {len(la['id'])} against {len(lb['id'])} particles")
+        elif not np.array_equal(la["kind"][oa], lb["kind"][ob]):
+            ok, msg = False, "kinds differ"
+        elif la["boundaries"] != lb["boundaries"]:
+            ok, msg = False, f"boundary state {la['boundaries']} against {lb['boundaries']}"
+        else:
+            dx = np.abs(la["position"][oa] - lb["position"][ob]).max()
+            ok, msg = dx < 1e-8, f"positions differ by {dx:.3g} m"
+    ok, msg = comm.bcast((ok, msg), root=0)
+    assert ok, msg
+    assert ra.summary()["inlets"] == rb.summary()["inlets"]
+    assert ra.summary()["outlets"] == rb.summary()["outlets"]
