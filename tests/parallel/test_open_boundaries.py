@@ -31,7 +31,8 @@ SHORT_CHANNEL = {
                  "level": 0.05}],
     "time": {"end": 0.12, "dt_max": 1.0e-3},
     "output": {"interval": 0.03, "progress": 0},
-    "solver": {"options": {"ksp_rtol": 1.0e-12}},
+    # its own options prefix: an earlier test's ppe_ options stay in the database
+    "solver": {"prefix": "open_", "options": {"ksp_rtol": 1.0e-12}},
     "parallel": {"axis": 1},
 }
 
