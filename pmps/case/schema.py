@@ -86,8 +86,8 @@ class Inlet:
                           "travel from the first point to the second on which the fluid "
                           "lies: the flow goes that way, normal to the line.")
     velocity: float = key("float+", REQUIRED, "Mean inflow speed along the line's normal "
-                          "(the discharge per metre of width is velocity times the line's "
-                          "length).", "m/s")
+                          "(the discharge per metre of width is velocity times the filled "
+                          "length floor(L/l0) l0).", "m/s")
     profile: str = key(choice("uniform", "power"), "uniform", "uniform: every column at "
                        "`velocity`; power: u(z) proportional to (z/L)^exponent, z from the "
                        "line's lower end (the bed), scaled so that the mean over the "
