@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .boundaries import openings
 from .boundaries.shapes import (Polyline, check_curve, check_row, distance_to_segments,
                                 fmt, offset_polyline, outside_closed, points_along,
                                 wall_polyline)
@@ -118,7 +119,8 @@ def generate(case):
         raise CaseError(f"domain: a {('fluid', 'wall', 'dummy')[kind[j]]} particle at "
                         f"{fmt(xs[j])} falls outside the domain (leave "
                         f"{(case.scheme.dummy_rows + 1) * l0:.4g} m behind each wall)")
-    return np.ascontiguousarray(xs), kind, wall
+    # the inlets' inflow rows (after the rest: the ids of the others do not change)
+    return openings.initial_particles(case, np.ascontiguousarray(xs), kind, wall)
 
 
 def _fit_walls(case, xf, owner, lines):

@@ -67,7 +67,8 @@ class Run:
         self.stepper = Stepper(case, self.dist, parts, next_id=next_id)
         if frame is not None:
             # the ids missing from the frame were removed before it
-            self.stepper.resume(frame["time"], frame["step"], next_id - len(frame["id"]))
+            self.stepper.resume(frame["time"], frame["step"], next_id - len(frame["id"]),
+                                frame.get("boundaries"))
         self.status = "not started"
 
     def _columns(self):
@@ -101,7 +102,7 @@ class Run:
         if not self.stepper.step_count and any(m.type == "density" for m in self.case.monitors):
             n_star, surface = self.stepper.densities_now()   # t = 0: n^0 (there is no n*)
         return values + monitor_values(self.case, p, n_star, self.stepper.c.n0, self.dist,
-                                       surface)
+                                       surface, self.stepper.boundaries.counts())
 
     # -- the loop --------------------------------------------------------------
     def run(self):
@@ -137,7 +138,7 @@ class Run:
 
         def write_frame():
             with st.timers.phase("output"):
-                h5.write(st.t, st.step_count, st.parts, st.ids.next_id)
+                h5.write(st.t, st.step_count, st.parts, st.ids.next_id, st.boundaries.state())
                 if root:
                     write_xdmf(os.path.join(self.out_dir, "state.xdmf"), "state.h5",
                                h5.frames, case.dim)
