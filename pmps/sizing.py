@@ -3,13 +3,15 @@ memory each rank will need, estimated from the case alone (cheap), refused in on
 when over the machine's memory or ``--max-particles``.
 
 Fluid: floor(L/l0) lattice points along each side of each region's bounding box; walls:
-the length of each wall surface / l0 per row, one row plus the dummy rows (a row offset behind a closed
-wall is longer: its corners add about 8 (k + 1/2) l0 / l0 points).
+the length of each row (the wall surface offset behind it, one row plus the dummy rows)
+/ l0, plus one per run between corners.
 """
 from __future__ import annotations
 
 import math
 import os
+
+import numpy as np
 
 from .case import CaseError
 
@@ -28,20 +30,23 @@ FIXED = 256 * 2 ** 20
 def estimate(case) -> dict:
     """Estimated initial particle counts {'fluid', 'wall', 'dummy'} of a validated case
     (an upper bound: no overlap removed; a region counts its bounding box)."""
-    from .boundaries.shapes import wall_polyline
+    from .boundaries.shapes import offset_polyline, wall_polyline
     from .case.rules import fluid_bounds
     from .stages.registry import get
     l0 = case.l0
     fluid = sum(math.prod(max(0, int(math.floor((hi - lo) / l0 + 1e-6)))
                           for lo, hi in zip(*fluid_bounds(b))) for b in case.fluid)
     rows = 1 + get("wall_model", case.scheme.wall_model).dummy_rows(case.scheme)
-    # the walls' surface lengths (a curve's dense chain of points is cheap to build)
-    lengths = []
-    for w in case.walls:
-        a, b = wall_polyline(w).segments()
-        lengths.append(sum(math.dist(p, q) for p, q in zip(a, b)))
-    per_row = [int(math.ceil(sum(length / l0 + 8 * (k + 0.5) for length in lengths)))
-               + len(case.walls) for k in range(rows)]
+    # each row's length along its offset line (a curve's dense chain is cheap to build),
+    # plus one particle per run between corners
+    per_row = []
+    for k in range(rows):
+        n = 0.0
+        for w in case.walls:
+            row = offset_polyline(wall_polyline(w), (0.5 + k) * l0)
+            a, b = row.segments()
+            n += float(np.linalg.norm(b - a, axis=1).sum()) / l0 + row.corners.sum() + 1
+        per_row.append(int(math.ceil(n)))
     return {"fluid": int(fluid), "wall": per_row[0], "dummy": int(sum(per_row[1:]))}
 
 

@@ -107,7 +107,7 @@ def test_the_size_check_refuses_in_one_line_with_the_figures():
     with pytest.raises(CaseError) as e:
         sizing.check(case, ranks=2, memory=16 * 2 ** 30, local=2)
     msg = str(e.value)
-    assert msg.startswith("particles.l0: 0.0002 m gives about 4,507,005 particles (4,500,000 "
+    assert msg.startswith("particles.l0: 0.0002 m gives about 4,507,007 particles (4,500,000 "
                           "fluid): about ") and "per rank on 2 rank(s)" in msg
     assert "\n" not in msg and "16 GiB" in msg
     # the same case on machines enough for it passes
