@@ -187,7 +187,8 @@ def test_flux_and_elevation_gauges_read_a_uniform_flow(shift):
     case = from_dict(raw)
     parts = _uniform_flow(shift)
     q, q_back, h, head, made, gone = monitor_values(
-        case, parts, None, 1.0, SerialDist(), {("created", "in"): 7, ("removed", "out"): 5})
+        case, parts, None, 1.0, SerialDist(),
+        counts={("created", "in"): 7, ("removed", "out"): 5})
     assert np.isclose(q, 0.1 * 0.05, rtol=1e-12)          # u h, whatever the phase
     assert np.isclose(q_back, -0.1 * 0.05, rtol=1e-12)    # drawn the other way
     assert np.isclose(h, 0.05, rtol=1e-12) and np.isclose(head, 0.02, rtol=1e-9)

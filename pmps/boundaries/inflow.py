@@ -38,7 +38,9 @@ class Inlet:
         the line by l0/2 becomes fluid)."""
         r = self.rows
         self.travel += r.speed * st.dt
-        wrapped = self.travel >= r.l0
+        # (a tolerance: a column that reaches l0 exactly on an output time, as a steady
+        # inflow does every l0/U, wraps on it however its sum of steps was rounded)
+        wrapped = self.travel >= r.l0 * (1.0 - 1e-9)
         self.travel[wrapped] -= r.l0
         self.wrapped = np.flatnonzero(wrapped)
         self.converted += len(self.wrapped)
