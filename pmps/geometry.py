@@ -51,11 +51,31 @@ def fluid_region(b, l0) -> np.ndarray:
     return x
 
 
-def _dedupe(x, l0, keep_first=0):
-    """Drop points closer than 0.5 l0 to an earlier point (the first keep_first are kept)."""
+class Generated(tuple):
+    """What :func:`generate` returns: the tuple (x, kind, wall), with ``region`` (N,): the
+    fluid entry each particle was filled from (-1 for the others)."""
+
+    def __new__(cls, x, kind, wall, region):
+        out = super().__new__(cls, (x, kind, wall))
+        out.region = region
+        return out
+
+
+def _dedupe(x, l0, keep_first=0, domain=None):
+    """Drop points closer than 0.5 l0 to an earlier point (the first keep_first are kept);
+    with ``domain`` distances wrap across its periodic axes (a wall row's end point on
+    the upper face is its first point's image)."""
     if len(x) == 0:
         return np.ones(0, bool)
-    tree = cKDTree(x)
+    box = None
+    if domain is not None and any(domain.periodic):
+        lo, hi = np.array(domain.lower), np.array(domain.upper)
+        per = np.array(domain.periodic)
+        # a non-periodic axis gets a box far longer than the points' spread
+        box = np.where(per, hi - lo, 10.0 * (hi - lo) + 10.0 * l0)
+        x = np.where(per, np.mod(x - lo, box), x - lo + 4.0 * (hi - lo) + 4.0 * l0)
+        x = np.minimum(x, np.nextafter(box, 0))
+    tree = cKDTree(x, boxsize=box)
     keep = np.ones(len(x), bool)
     for i, j in sorted(tree.query_pairs(0.5 * l0)):
         if keep[i] and j >= keep_first:
@@ -91,6 +111,7 @@ def generate(case):
     for i, line in enumerate(lines):
         check_curve(line, i, l0)
     xf, owner = _fit_walls(case, xf, owner, lines)
+    _check_wall_velocity(case, lines)
     nrows = 1 + get("wall_model", case.scheme.wall_model).dummy_rows(case.scheme)
     rows = [[] for _ in range(nrows)]
     tags = [[] for _ in range(nrows)]
@@ -110,8 +131,9 @@ def generate(case):
     kind = np.concatenate([np.full(len(xf), FLUID), np.full(len(xw), WALL),
                            np.full(len(xd), DUMMY)]).astype(np.int8)
     wall = np.concatenate([np.full(len(xf), -1), tw, td]).astype(np.int32)
-    keep = _dedupe(xs, l0, keep_first=len(xf))
-    xs, kind, wall = xs[keep], kind[keep], wall[keep]
+    region = np.concatenate([owner, np.full(len(xs) - len(xf), -1)]).astype(np.int32)
+    keep = _dedupe(xs, l0, keep_first=len(xf), domain=case.domain)
+    xs, kind, wall, region = xs[keep], kind[keep], wall[keep], region[keep]
     lo, hi = np.array(case.domain.lower), np.array(case.domain.upper)
     out = ((xs < lo) | (xs > hi)).any(axis=1)
     if out.any():
@@ -120,7 +142,21 @@ def generate(case):
                         f"{fmt(xs[j])} falls outside the domain (leave "
                         f"{(case.scheme.dummy_rows + 1) * l0:.4g} m behind each wall)")
     # the inlets' inflow rows (after the rest: the ids of the others do not change)
-    return openings.initial_particles(case, np.ascontiguousarray(xs), kind, wall)
+    x, kind, wall = openings.initial_particles(case, np.ascontiguousarray(xs), kind, wall)
+    return Generated(x, kind, wall, np.concatenate([region, np.full(len(x) - len(xs), -1)]))
+
+
+def _check_wall_velocity(case, lines):
+    """A moving wall's velocity lies along every segment of it (its particles stay put)."""
+    for i, (w, line) in enumerate(zip(case.walls, lines)):
+        if w.velocity is None:
+            continue
+        v = np.array(w.velocity)
+        normal = np.abs(line.outward_normals() @ v)
+        if (normal > 1e-9 * max(np.linalg.norm(v), 1e-300)).any():
+            raise CaseError(f"walls[{i}].velocity: expected a velocity along the wall "
+                            f"(its particles do not move), got {list(w.velocity)}, "
+                            f"{normal.max():.3g} m/s across a segment")
 
 
 def _fit_walls(case, xf, owner, lines):

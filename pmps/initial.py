@@ -29,7 +29,8 @@ def initial_particles(case, dist, frame=None, generated=None) -> Particles:
     x, kind, wall = generated
     if frame is None:
         gid = np.arange(len(x), dtype=np.int64)
-        u, p, surface = initial_velocity(case, x, kind), np.zeros(len(x)), np.zeros(len(x), bool)
+        u = initial_velocity(case, x, kind, getattr(generated, "region", None), wall)
+        p, surface = np.zeros(len(x)), np.zeros(len(x), bool)
     else:
         wall = frame_walls(case, frame, x, kind, wall)
         gid, kind = frame["id"].astype(np.int64), frame["kind"].astype(np.int8)
@@ -41,16 +42,36 @@ def initial_particles(case, dist, frame=None, generated=None) -> Particles:
                      surface[mine].copy(), wall[mine])
 
 
-def initial_velocity(case, x, kind):
-    """Velocities at t = 0: fluid[k].velocity inside region k's bounding box (l0/2 beyond
-    it, for the jitter), the inlets' speeds on their inflow rows, rest elsewhere."""
+def initial_velocity(case, x, kind, region=None, wall=None):
+    """Velocities at t = 0: on the particles of fluid region k (``region``, from
+    geometry.generate) fluid[k].velocity, plus velocity_gradient (x - velocity_origin)
+    when given, and the taylor_green vortex; the inlets' speeds on their inflow rows; a moving wall's velocity on its
+    particles (``wall``: their wall entry); rest elsewhere.  Without ``region``, a
+    region's particles are the fluid inside its bounding box (l0/2 beyond it)."""
     u = np.zeros_like(x)
     fluid = is_fluid(kind)
-    for b in case.fluid:
-        if b.velocity is None:
+    for k, b in enumerate(case.fluid):
+        if b.velocity is None and b.velocity_gradient is None and b.taylor_green is None:
             continue
-        lo, hi = (np.array(c) + s * 0.5 * case.l0 for c, s in zip(fluid_bounds(b), (-1, 1)))
-        u[fluid & ((x >= lo) & (x <= hi)).all(axis=1)] = b.velocity
+        if region is not None:
+            sel = fluid & (region == k)
+        else:
+            lo, hi = (np.array(c) + s * 0.5 * case.l0 for c, s in zip(fluid_bounds(b), (-1, 1)))
+            sel = fluid & ((x >= lo) & (x <= hi)).all(axis=1)
+        u[sel] = 0.0 if b.velocity is None else b.velocity
+        if b.velocity_gradient is not None:
+            G, x0 = np.array(b.velocity_gradient), np.array(b.velocity_origin)
+            u[sel] += (x[sel] - x0) @ G.T
+        if b.taylor_green is not None:
+            k = 2.0 * np.pi / (b.upper[0] - b.lower[0])
+            xs, ys = (x[sel] - np.array(b.lower)).T
+            U = b.taylor_green
+            u[sel] += np.column_stack([-U * np.cos(k * xs) * np.sin(k * ys),
+                                       U * np.sin(k * xs) * np.cos(k * ys)])
+    if wall is not None:
+        for i, w in enumerate(case.walls):
+            if w.velocity is not None:
+                u[is_solid(kind) & (wall == i)] = w.velocity
     if case.inlets:
         from .boundaries.openings import InletRows
         for inlet in case.inlets:

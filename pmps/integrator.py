@@ -106,7 +106,7 @@ class Stepper:
         """(n, fluid surface flags) of the owned rows at their current positions: n (re_n)
         and the case's free-surface rule applied to it, as a step applies them to n*; for
         the monitors before the first step (collective, changes nothing)."""
-        halo = self.dist.halo(self.parts.x, self.c.re_max + self.halo_margin)
+        halo = self.dist.halo(self.parts.x, self.c.re_max + self.halo_margin, self.c.periodic)
         st = LocalState(self.parts, halo, self.timers, self.dt, self.c, same_layout=True)
         st.search(self.skin)
         st.move_to(self.parts.x, self.parts.u)     # n, n(re_lap) at x^t
@@ -167,7 +167,7 @@ class Stepper:
                 self.parts = self.parts.select(cell_order(self.parts.x, c.origin,
                                                           c.re_max + self.skin))
                 self.layout_changed = True
-            halo = dist.halo(self.parts.x, c.re_max + self.halo_margin)
+            halo = dist.halo(self.parts.x, c.re_max + self.halo_margin, c.periodic)
         st = LocalState(self.parts, halo, self.timers, self.dt, c,
                         same_layout=not self.layout_changed)
         self.layout_changed = False

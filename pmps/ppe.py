@@ -323,13 +323,17 @@ class PressureSolver:
         self.setups += 1
         return ksp
 
-    def solve(self, n_local, indptr, cols, vals, rhs, guess=None, same_layout=False):
+    def solve(self, n_local, indptr, cols, vals, rhs, guess=None, same_layout=False,
+              constant_null=False):
         """Solve A p = rhs; returns (p local part, iterations).  Raises SolverError.
 
         ``rhs`` (n_local,) or (n_local, k): k right-hand sides share one matrix and one
         preconditioner set-up (p has the same shape; iterations are the sum).
         ``same_layout``: every rank has the same rows as at the previous solve (decided
         collectively by the caller); only then may the preconditioner be reused.
+        ``constant_null``: A's rows sum to zero (no Dirichlet row): the constants are its
+        null space, the right-hand side's component along them is removed and the
+        solution returned is the one of zero sum.
         """
         PETSc = self.PETSc
         rhs = np.asarray(rhs)
@@ -340,12 +344,18 @@ class PressureSolver:
         if N == 0:
             A.destroy()
             return np.zeros(rhs.shape), 0
+        null = None
+        if constant_null:
+            null = PETSc.NullSpace().create(constant=True, comm=self.comm)
+            A.setNullSpace(null)
         b = A.createVecLeft()
         x = A.createVecRight()
         out = np.empty(columns.shape)
         its = 0
         for k in range(columns.shape[1]):
             b.array[:] = columns[:, k]
+            if null is not None:
+                null.remove(b)
             try:
                 if k == 0:
                     ksp = self._ksp_for(A, N, same_layout)
@@ -364,6 +374,8 @@ class PressureSolver:
             reason = ksp.getConvergedReason()
             its_k = ksp.getIterationNumber()
             its += its_k
+            if null is not None:
+                null.remove(x)
             out[:, k] = x.array
             if reason < 0:
                 self.close()
@@ -375,6 +387,8 @@ class PressureSolver:
         if self.reuse == 1:
             self.close()
         A.destroy(); b.destroy(); x.destroy()
+        if null is not None:
+            null.destroy()
         return out.reshape(rhs.shape), its
 
     def close(self):

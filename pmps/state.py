@@ -32,7 +32,7 @@ class LocalState:
         self.c = c
         self.same_layout = same_layout  # the PPE has the rows of the previous step's solve
         # local arrays at the step's start: x^t, u^n, kinds
-        self.x, self.u, self.kind = self.exchange(parts.x, parts.u, parts.kind)
+        self.x, self.u, self.kind = self.exchange(parts.x, parts.u, parts.kind, positions=True)
         self.x_start = self.x
         self.n_ghost = len(self.x) - self.n
         self.fluid = is_fluid(self.kind)
@@ -49,10 +49,11 @@ class LocalState:
         self.p = None                   # pressure of the owned rows
         self.system = None              # the assembled PPE (pmps.stages.pressure.System)
 
-    def exchange(self, *owned):
-        """The local arrays (owned rows, then ghosts) of owned arrays (collective)."""
+    def exchange(self, *owned, positions=False):
+        """The local arrays (owned rows, then ghosts) of owned arrays (collective);
+        ``positions``: the first is positions (periodic images get shifted)."""
         with self.timers.phase("exchange"):
-            ghosts = self.halo.update(*owned)
+            ghosts = self.halo.update(*owned, positions=positions)
         return [np.concatenate([o, g]) for o, g in zip(owned, ghosts)]
 
     def search(self, skin):
@@ -73,7 +74,7 @@ class LocalState:
         """The owned particles at their predicted x*, u*: ghosts, neighbour lists (filtered
         from the step's candidates), n*, n*(re_lap) and the Laplacian's pair weights."""
         c = self.c
-        self.x, self.u = self.exchange(x, u)
+        self.x, self.u = self.exchange(x, u, positions=True)
         with self.timers.phase("neighbours"):
             (wide, near) = self.verlet.at(self.x)
         self.wide, self.near = Lists(*wide), Lists(*near)

@@ -1,5 +1,6 @@
 """The domain box: a particle that leaves it (or whose position is not finite) is removed
-and counted (summary.json 'particles_left_domain')."""
+and counted (summary.json 'particles_left_domain'); along a periodic axis it comes back
+through the opposite face instead (:class:`PeriodicFaces`)."""
 from __future__ import annotations
 
 import numpy as np
@@ -9,6 +10,9 @@ class DomainExit:
     def __init__(self, setup):
         self.lower = np.array(setup.case.domain.lower, dtype=float)
         self.upper = np.array(setup.case.domain.upper, dtype=float)
+        # a periodic axis has no faces to leave through
+        per = np.array(setup.case.domain.periodic or (False,) * len(self.lower), dtype=bool)
+        self.lower[per], self.upper[per] = -np.inf, np.inf
         self.dist = setup.dist
         self.left = 0              # over all ranks, since t = 0
         self.escaped = []          # (time, id, position, velocity) of the first 20 (rank 0)
@@ -41,3 +45,15 @@ class DomainExit:
 
     def summary(self, dist):
         return {"particles_left_domain": self.left, "particles_left_domain_first": self.escaped}
+
+
+class PeriodicFaces:
+    """Periodic axes of the domain: after the move, a position beyond a periodic face is
+    wrapped back into the box (the halo gives the neighbours across it images), so the
+    output and the slabs only see positions inside."""
+
+    def __init__(self, setup):
+        self.periodic = setup.c.periodic
+
+    def after_move(self, st, x, u):
+        self.periodic.wrap(x)

@@ -27,7 +27,7 @@ for inflow code, a 3D case nothing for 2D wall checks.
 from __future__ import annotations
 
 from ..stages.registry import get
-from .domain import DomainExit
+from .domain import DomainExit, PeriodicFaces
 from .inflow import Inlet
 from .outflow import BufferedOutlet, Outlet
 from .penetration import Penetration
@@ -115,5 +115,7 @@ def build(setup, extra=()):
             out.append(Penetration(setup))
     out += [Inlet(setup, e) for e in case.inlets]
     out += [(BufferedOutlet if e.buffer > 0 else Outlet)(setup, e) for e in case.outlets]
+    if setup.c.periodic is not None:
+        out.append(PeriodicFaces(setup))
     out.append(DomainExit(setup))
     return Boundaries(list(out) + list(extra))

@@ -34,7 +34,8 @@ REQUIRED = _Required()   # the default of a key a case file must give
 # Leaf types.  Plain ones are names: 'float', 'float+' (> 0), 'float0+' (>= 0), 'fraction'
 # (0 < x <= 1), 'int+', 'int0+', 'bool', 'str', 'name' (a plain name: a file name and a CSV
 # column), 'vector' (d numbers), 'points' (a list of vectors), 'pair' (two numbers), 'path'
-# (the pieces of a path wall, :mod:`.pieces`), 'map' (str -> scalar).  Choices are Choice
+# (the pieces of a path wall, :mod:`.pieces`), 'map' (str -> scalar), 'flags' (d booleans),
+# 'matrix' (d rows of d numbers).  Choices are Choice
 # (fixed values) or Stage (the names registered in a stage family, looked up when a case is
 # validated).
 # ---------------------------------------------------------------------------
@@ -62,7 +63,8 @@ def choice(*options) -> Choice:
 TYPE_NAMES = {"float+": "number > 0", "float0+": "number >= 0", "fraction": "number in (0,1]",
               "int+": "integer >= 1", "int0+": "integer >= 0", "vector": "list of d numbers",
               "points": "list of points", "pair": "two numbers", "path": "list of pieces",
-              "map": "mapping", "name": "plain name"}
+              "map": "mapping", "name": "plain name", "flags": "list of d booleans",
+              "matrix": "d x d numbers"}
 
 
 def type_name(typ) -> str:
@@ -222,6 +224,16 @@ def check_leaf(path, typ, v, dim):
         if dim is not None and len(v) != dim:
             fail(f"a list of {dim} numbers (the dimension of domain)")
         return tuple(float(c) for c in v)
+    if typ == "flags":
+        if not isinstance(v, (list, tuple)) or not all(isinstance(c, bool) for c in v):
+            fail("a list of true/false")
+        if dim is not None and len(v) != dim:
+            fail(f"a list of {dim} true/false (the dimension of domain)")
+        return tuple(v)
+    if typ == "matrix":
+        if not isinstance(v, (list, tuple)) or (dim is not None and len(v) != dim):
+            fail(f"a list of {dim} rows" if dim else "a list of rows")
+        return tuple(check_leaf(f"{path}[{k}]", "vector", r, dim) for k, r in enumerate(v))
     if typ == "pair":
         if not isinstance(v, (list, tuple)) or len(v) != 2 or not all(_is_number(c) for c in v):
             fail("two numbers")

@@ -39,6 +39,11 @@ def _domain(c):
                         f"{list(domain['lower'])} and {list(domain['upper'])}")
     if not all(u > l for l, u in zip(domain["lower"], domain["upper"])):
         raise CaseError("domain.upper: expected every component above domain.lower")
+    if domain["periodic"] is None:
+        domain["periodic"] = (False,) * dim
+    elif len(domain["periodic"]) != dim:
+        raise CaseError(f"domain.periodic: expected a list of {dim} true/false (the dimension "
+                        f"of domain), got {list(domain['periodic'])}")
 
 
 # fluid[k].type -> the keys it needs; the other shape keys must be left out
@@ -65,6 +70,13 @@ def _fluid(c):
             raise CaseError(f"{path}.points: expected at least three vertices")
         if b["type"] == "ellipse" and not all(r > 0 for r in b["radii"]):
             raise CaseError(f"{path}.radii: expected positive semi-axes, got {list(b['radii'])}")
+        if b["velocity_origin"] is None and b["velocity_gradient"] is not None:
+            lo, hi = fluid_bounds(b)
+            b["velocity_origin"] = tuple(0.5 * (a + z) for a, z in zip(lo, hi))
+        elif b["velocity_origin"] is not None and b["velocity_gradient"] is None:
+            raise CaseError(f"{path}.velocity_origin: not used without velocity_gradient")
+        if b["taylor_green"] is not None and (b["type"] != "box" or dimension(c) != 2):
+            raise CaseError(f"{path}.taylor_green: expected a 2D box region")
 
 
 def fluid_bounds(b):
@@ -359,6 +371,7 @@ def _parallel(c):
 def finish(c):
     """The rules run once every section is validated."""
     _inlet_rows(c)
+    _periodic(c)
     for i, b in enumerate(c["fluid"]):
         lo, hi = fluid_bounds(b)
         if not (inside(lo, c["domain"]) and inside(hi, c["domain"])):
@@ -370,3 +383,24 @@ def inside(p, box, tol=1e-12):
     """Whether point ``p`` lies in ``box`` (a mapping or a dataclass with lower, upper)."""
     lo, hi = (box["lower"], box["upper"]) if isinstance(box, dict) else (box.lower, box.upper)
     return all(l - tol <= x <= h + tol for x, l, h in zip(p, lo, hi))
+
+
+def _periodic(c):
+    """A periodic axis: a whole number of l0 long, long enough that a particle's halo
+    (re_max plus the step's margin) does not reach its own image, and no openings."""
+    domain, l0, s = c["domain"], c["particles"]["l0"], c["scheme"]
+    if not any(domain["periodic"]):
+        return
+    if c["inlets"] or c["outlets"]:
+        raise CaseError("domain.periodic: not with inlets or outlets")
+    reach = (max(s["re_n"], s["re_lap"]) + max(1.0, 2.0 * c["time"]["courant"] + 0.3)) * l0
+    for a, on in enumerate(domain["periodic"]):
+        if not on:
+            continue
+        length = domain["upper"][a] - domain["lower"][a]
+        if abs(length / l0 - round(length / l0)) > 1e-6:
+            raise CaseError(f"domain.periodic: axis {a} is {length:.6g} m long, expected a "
+                            f"whole number of l0 = {l0} m")
+        if length <= 2.0 * reach:
+            raise CaseError(f"domain.periodic: axis {a} is {length:.6g} m long, expected more "
+                            f"than {2.0 * reach:.4g} m (twice the halo's reach)")

@@ -22,6 +22,12 @@ class Domain:
                        "particle (fluid, wall and dummy rows) must start inside; a particle "
                        "that leaves it during the run is removed and counted in "
                        "summary.json (particles_left_domain).", "m")
+    periodic: tuple | None = key("flags", None, "Periodic axes, e.g. [true, false]: a "
+                                 "particle leaving through one face of a periodic axis "
+                                 "comes back through the other, and neighbours, the PPE "
+                                 "and the viscous term couple across it. The box's length "
+                                 "along it must be a whole number of l0 (the lattice then "
+                                 "continues across the faces). Default: none.")
 
 
 @dataclass(frozen=True)
@@ -56,7 +62,21 @@ class Fluid:
                           "overlap is a case error.")
     velocity: tuple | None = key("vector", None, "Initial velocity of the region's particles "
                                  "(water flowing into an outlet, a channel at its inflow "
-                                 "speed); default at rest.", "m/s")
+                                 "speed); default at rest. With velocity_gradient it is "
+                                 "u0 of the linear field u = u0 + G (x - x0).", "m/s")
+    velocity_gradient: tuple | None = key("matrix", None, "The d x d matrix G of the "
+                                          "linear initial velocity u = u0 + G (x - x0), rows "
+                                          "first: G[i][j] = du_i/dx_j ([[A, 0], [0, -A]] is "
+                                          "a drop's strain, [[0, -W], [W, 0]] a rotation); "
+                                          "u0 = velocity (default 0).", "1/s")
+    velocity_origin: tuple | None = key("vector", None, "x0 of the linear initial "
+                                        "velocity; default the centre of the region's "
+                                        "bounding box (an ellipse's centre).", "m")
+    taylor_green: float | None = key("float+", None, "2D box: add the Taylor-Green vortex "
+                                     "of this amplitude U, u = -U cos(k x') sin(k y'), v = "
+                                     "U sin(k x') cos(k y') with x' = x - lower, k = 2 pi / "
+                                     "the box's side along x (periodic verification flows).",
+                                     "m/s")
 
 
 @dataclass(frozen=True)
@@ -90,6 +110,11 @@ class Wall:
     path: tuple | None = key("path", None, PIECES_DOC)
     fluid_side: str = key(choice("left", "right"), "left", "polyline, arc and path: the side "
                           "of the direction of travel on which the fluid lies.")
+    velocity: tuple | None = key("vector", None, "Velocity of the wall's surface (a "
+                                 "moving plate: Couette flow): its wall and dummy particles "
+                                 "carry it in the viscous term and the collision model but "
+                                 "stay where they are, so it must lie along the wall (every "
+                                 "segment); default at rest.", "m/s")
     beta: float = key("fraction", 0.5, "single_layer walls: an active wall particle of this "
                       "wall is a surface (P = 0) particle when n* < beta n0 (eq. 29).")
 

@@ -5,13 +5,57 @@ the outer cuts are -inf and +inf.  The cuts are re-placed at the quantiles of th
 particle distribution (:meth:`Distributor.rebalance`), so ranks hold equal work (or counts).
 All communication is Alltoallv over packed float64 buffers, so a rank may exchange
 with any other (thin slabs, uneven splits), not only with its neighbours.
+
+Periodic axes (:class:`Periodicity`) are handled by the halo: a particle within the
+halo's width of a periodic face is also sent, shifted by the box's length, as a ghost
+image to every rank whose slab it then reaches (its own rank too); positions are
+wrapped into the box by the periodic boundary (pmps.boundaries.domain) before they
+migrate, so ownership never sees a position outside it.
 """
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 from mpi4py import MPI
 
 from ..particles import Particles
+
+
+class Periodicity:
+    """The periodic axes of a box lower..upper (``axes``: d booleans)."""
+
+    def __init__(self, lower, upper, axes):
+        self.lower = np.asarray(lower, dtype=float)
+        self.length = np.asarray(upper, dtype=float) - self.lower
+        self.axes = np.asarray(axes, dtype=bool)
+
+    @property
+    def any(self):
+        return bool(self.axes.any())
+
+    def shifts(self):
+        """The image offsets (k, d): every combination of -L, 0, +L along the periodic
+        axes except no shift at all."""
+        per = np.flatnonzero(self.axes)
+        out = []
+        for combo in itertools.product((-1, 0, 1), repeat=len(per)):
+            if any(combo):
+                s = np.zeros(len(self.axes))
+                s[per] = np.array(combo) * self.length[per]
+                out.append(s)
+        return out
+
+    def wrap(self, x):
+        """x (N, d) wrapped into [lower, upper) along the periodic axes, in place."""
+        for a in np.flatnonzero(self.axes):
+            lo, L = self.lower[a], self.length[a]
+            c = x[:, a]
+            out = (c < lo) | (c >= lo + L)
+            if out.any():
+                c[out] = lo + np.mod(c[out] - lo, L)
+                c[out & (c >= lo + L)] = lo      # rounding of mod at the face
+        return x
 
 
 class Distributor:
@@ -137,19 +181,32 @@ class Distributor:
         arrived = Particles.unpack(recv, parts.dim)
         return Particles.concat([parts.select(stay), arrived], parts.dim)
 
-    def halo(self, x_owned, width) -> "Halo":
+    def halo(self, x_owned, width, periodic=None) -> "Halo":
         """Select the owned particles that other ranks need as ghosts (within ``width`` [m]
-        of their slab) and build the exchange pattern.  Collective."""
-        sends = []
-        if self.size > 1:
-            c = x_owned[:, self.axis]
+        of their slab) and build the exchange pattern; with ``periodic``
+        (:class:`Periodicity`) also the images across its faces that reach within
+        ``width`` of the box and of a slab (this rank's included).  Collective."""
+        sends, shifts = [], []
+        images = periodic.shifts() if periodic is not None and periodic.any else []
+        if self.size > 1 or images:
+            d = x_owned.shape[1] if x_owned.ndim == 2 else 1
             for r in range(self.size):
-                if r == self.rank:
-                    sends.append(np.zeros(0, dtype=np.int64))
-                    continue
                 lo, hi = self.cuts[r] - width, self.cuts[r + 1] + width
-                sends.append(np.flatnonzero((c >= lo) & (c < hi)))
-        return Halo(self, sends)
+                idx, sh = [], []
+                if r != self.rank:
+                    c = x_owned[:, self.axis]
+                    idx.append(np.flatnonzero((c >= lo) & (c < hi)))
+                    sh.append(np.zeros((len(idx[-1]), d)))
+                for s in images:
+                    y = x_owned + s
+                    near = ((y >= periodic.lower - width)
+                            & (y < periodic.lower + periodic.length + width)).all(axis=1)
+                    c = y[:, self.axis]
+                    idx.append(np.flatnonzero(near & (c >= lo) & (c < hi)))
+                    sh.append(np.broadcast_to(s, (len(idx[-1]), d)))
+                sends.append(np.concatenate(idx) if idx else np.zeros(0, dtype=np.int64))
+                shifts.append(np.concatenate(sh) if sh else np.zeros((0, d)))
+        return Halo(self, sends, shifts if images else None)
 
 
 class Halo:
@@ -160,9 +217,11 @@ class Halo:
     particles migrate.
     """
 
-    def __init__(self, dist: Distributor, sends):
+    def __init__(self, dist: Distributor, sends, shifts=None):
         self.dist = dist
         self.sends = sends
+        # per sent row, the offset added to its position (periodic images), or None
+        self._send_shift = np.concatenate(shifts) if shifts else None
         self.n_send = int(sum(len(s) for s in sends))
         self.n_ghost = None  # known after the first update
         # the pattern is fixed: one gather index, and the row counts both ways (the
@@ -171,9 +230,11 @@ class Halo:
         self._send_rows = np.array([len(s) for s in sends], dtype=np.int64)
         self._recv_rows = None
 
-    def update(self, *arrays):
-        """Ghost values of each owned array (N_owned, ...) -> list of (N_ghost, ...) arrays."""
-        if self.dist.size == 1:
+    def update(self, *arrays, positions=False):
+        """Ghost values of each owned array (N_owned, ...) -> list of (N_ghost, ...) arrays.
+        ``positions``: the first array holds positions, which a periodic image gets
+        shifted across the box."""
+        if self.dist.size == 1 and self.n_send == 0:
             out = [np.zeros((0,) + a.shape[1:], dtype=a.dtype) for a in arrays]
             self.n_ghost = 0
             return out
@@ -184,8 +245,13 @@ class Halo:
         for a, m in zip(arrays, widths):
             packed[:, k:k + m] = np.asarray(a).reshape(len(a), m)[self._send_idx]
             k += m
-        recv, rows = self.dist._alltoallv_packed(packed, self._send_rows, width,
-                                                 self._recv_rows if width else None)
+        if positions and self._send_shift is not None:
+            packed[:, :widths[0]] += self._send_shift
+        if self.dist.size == 1:      # images of this rank's own particles only
+            recv, rows = packed, self._send_rows
+        else:
+            recv, rows = self.dist._alltoallv_packed(packed, self._send_rows, width,
+                                                     self._recv_rows if width else None)
         if width:
             self._recv_rows = rows
         self.n_ghost = len(recv)

@@ -77,9 +77,13 @@ class Pressure:
         b = b[rows]
         st.system = System(unk, dirichlet, rows, ptr, cols, vals, b)
         guess = np.where(free, st.parts.p, 0.0)[rows] if self.warm_start else None
+        # no P = 0 row anywhere (a periodic flow without a free surface): the rows sum to
+        # zero and P is fixed only up to a constant, which the solver is told
+        singular = (self.compressibility == 0.0 and fixed is None
+                    and not self.dist.any((rows & surface).any()))
         with self.timers.phase("solve"):
             sol, its = self.solver.solve(int(rows.sum()), ptr, cols, vals, b, guess,
-                                         same_layout=st.same_layout)
+                                         same_layout=st.same_layout, constant_null=singular)
         self.iterations.append(its)
         p = np.zeros(st.n)
         p[rows] = sol

@@ -27,6 +27,7 @@ class Constants:
     nu: float
     gravity: np.ndarray
     origin: np.ndarray
+    periodic: object = None   # pmps.parallel.Periodicity of the domain, None: no periodic axis
 
     @staticmethod
     def from_case(case) -> "Constants":
@@ -39,7 +40,15 @@ class Constants:
             n0=n0, n0_lap=n0_lap, lam=lam, lap_coef=2.0 * case.dim / (lam * n0_lap),
             rho=case.physics.density, nu=case.physics.viscosity,
             gravity=np.array(case.physics.gravity, dtype=float),
-            origin=np.array(case.domain.lower, dtype=float))
+            origin=np.array(case.domain.lower, dtype=float),
+            periodic=_periodicity(case.domain))
+
+
+def _periodicity(domain):
+    if not any(domain.periodic or ()):
+        return None
+    from ..parallel import Periodicity
+    return Periodicity(domain.lower, domain.upper, domain.periodic)
 
 
 @dataclass(frozen=True)

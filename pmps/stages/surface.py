@@ -1,6 +1,8 @@
 """Free-surface rules for the fluid (method.md section 4): scheme.surface_rule.  A rule
 gives the Dirichlet (P = 0) flags of every owned row; the wall model then decides its wall
 rows (pmps.boundaries.walls)."""
+import numpy as np
+
 from .registry import register
 
 
@@ -33,3 +35,12 @@ class Divergence(_Rule):
     def __call__(self, st):
         c = self.c
         return c.dim * st.n_lap / c.n0_lap < self.s.surface_divergence
+
+
+@register("surface_rule", "none")
+class NoSurface(_Rule):
+    doc = ("no fluid particle is a free-surface particle (a closed or periodic flow with "
+           "no free surface: the PPE then has no P = 0 row and is solved up to a constant)")
+
+    def __call__(self, st):
+        return np.zeros(st.n, dtype=bool)
