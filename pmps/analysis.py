@@ -190,3 +190,122 @@ def mass_balance(run_dir, window, l0, q_in="q_in", q_out="q_out", created="creat
             "q_removed": (pr[removed][i1] - pr[removed][i0]) * l0 ** 2 / span,
             "volume_start": v0, "volume_end": v1,
             "volume_drift": (v1 - v0) / max(f1["time"] - f0["time"], 1e-300)}
+
+
+# ---------------------------------------------------------------------------
+# Verification against exact solutions (cases/verify, docs/validation.md)
+# ---------------------------------------------------------------------------
+def observed_order(h, err):
+    """The observed order of convergence of errors ``err`` at resolutions ``h``: the
+    least-squares slope of log err against log h (two points: their slope)."""
+    h, err = np.log(np.asarray(h, float)), np.log(np.asarray(err, float))
+    return float(np.polyfit(h, err, 1)[0])
+
+
+def poiseuille_exact(y, t, force, nu, width, terms=200):
+    """Start-up of plane Poiseuille flow between plates y = 0 and y = width under the body
+    force ``force`` from rest (Morris et al. 1997, eq. 21) [m/s]."""
+    y = np.asarray(y, float)
+    u = force / (2.0 * nu) * y * (width - y)
+    for n in range(terms):
+        m = 2 * n + 1
+        u -= (4.0 * force * width ** 2 / (nu * np.pi ** 3 * m ** 3)
+              * np.sin(np.pi * y * m / width) * np.exp(-m * m * np.pi ** 2 * nu * t / width ** 2))
+    return u
+
+
+def couette_exact(y, t, v0, nu, width, terms=400):
+    """Start-up of plane Couette flow, plate y = 0 fixed, y = width moved at v0 from t = 0
+    (Morris et al. 1997, eq. 22) [m/s]."""
+    y = np.asarray(y, float)
+    u = v0 * y / width
+    for n in range(1, terms + 1):
+        u += (2.0 * v0 / (n * np.pi) * (-1) ** n * np.sin(n * np.pi * y / width)
+              * np.exp(-nu * n * n * np.pi ** 2 * t / width ** 2))
+    return u
+
+
+def _frame_at(frames, t):
+    times = np.array([f["time"] for f in frames])
+    k = int(np.argmin(np.abs(times - t)))
+    return frames[k], float(times[k])
+
+
+def profile_errors(run_dir, exact, times, u_max, lower=0.0):
+    """Start-up flows: at the frame nearest each of ``times``, the RMS over the fluid
+    particles of u_x - exact(y - lower, t), divided by ``u_max``.  {time: error}."""
+    frames = read_frames(os.path.join(run_dir, "state.h5"))
+    out = {}
+    for t in times:
+        f, tf = _frame_at(frames, t)
+        fl = is_fluid(f["kind"])
+        y = f["position"][fl, 1] - lower
+        err = f["velocity"][fl, 0] - exact(y, tf)
+        out[float(t)] = float(np.sqrt(np.mean(err ** 2)) / u_max)
+    return out
+
+
+def elliptical_drop_exact(tau, alpha0=1.0, dtau=1.0e-4):
+    """The elliptical drop's (a/R, b/R, A/A0, p0/(rho A0^2 R^2)) at tau = A0 t, by RK4 of
+    da/dt = A a, db/dt = -A b, dA/dt = A^2 (b^2 - a^2)/(a^2 + b^2) (Monaghan 1994)."""
+    def rhs(s):
+        a, b, A = s
+        return np.array([A * a, -A * b, A * A * (b * b - a * a) / (a * a + b * b)])
+    s = np.array([1.0, 1.0, alpha0])
+    n = max(1, int(round(tau / dtau)))
+    h = tau / n
+    for _ in range(n):
+        k1 = rhs(s); k2 = rhs(s + 0.5 * h * k1); k3 = rhs(s + 0.5 * h * k2); k4 = rhs(s + h * k3)
+        s = s + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    a, b, A = s
+    return a, b, A, A * A * a * a * b * b / (a * a + b * b)
+
+
+def drop_semi_axes(x, l0):
+    """Semi-axes (along x, along y) of a drop of particles x (N, 2), from second moments:
+    a uniform ellipse has <x^2> = a^2/4; each particle stands for an l0 x l0 cell (its own
+    moment l0^2/12)."""
+    c = x - x.mean(axis=0)
+    return tuple(2.0 * np.sqrt((c ** 2).mean(axis=0) + l0 * l0 / 12.0))
+
+
+def elliptical_drop_figures(run_dir, radius, a0, l0, t=None, rho=1000.0):
+    """At the frame nearest t (default the last): the semi-axes a, b against the exact
+    ones (relative errors), a b / R^2 - 1, and the centre pressure (the mean over the
+    fluid within 2 l0 of the centre) against p0(t), relative."""
+    frames = read_frames(os.path.join(run_dir, "state.h5"))
+    f, tf = frames[-1], frames[-1]["time"] if t is None else _frame_at(frames, t)
+    if t is not None:
+        f, tf = _frame_at(frames, t)
+    fl = is_fluid(f["kind"])
+    x = f["position"][fl]
+    a, b = drop_semi_axes(x, l0)
+    ae, be, _, p0e = elliptical_drop_exact(a0 * tf)
+    ae, be, p0e = ae * radius, be * radius, p0e * rho * a0 ** 2 * radius ** 2
+    centre = np.sqrt(((x - x.mean(axis=0)) ** 2).sum(axis=1)) < 2.0 * l0
+    p0 = float(f["pressure"][fl][centre].mean())
+    return {"time": tf, "a": float(a), "b": float(b), "a_exact": ae, "b_exact": be,
+            "a_error": float(a / ae - 1.0), "b_error": float(b / be - 1.0),
+            "ab_error": float(a * b / radius ** 2 - 1.0),
+            "p0": p0, "p0_exact": p0e, "p0_error": float(p0 / p0e - 1.0)}
+
+
+def decay_rate(t, e, window=None):
+    """The exponential decay rate [1/s] of a positive series e(t): minus the
+    least-squares slope of log e over ``window`` (t0, t1) (default all of it)."""
+    t, e = np.asarray(t, float), np.asarray(e, float)
+    m = np.ones(len(t), bool) if window is None else (t >= window[0] - 1e-12) & (t <= window[1] + 1e-12)
+    return float(-np.polyfit(t[m], np.log(e[m]), 1)[0])
+
+
+def taylor_green_figures(run_dir, nu, length, column="ke", window=None):
+    """Taylor-Green vortex: the decay rate of the kinetic energy (monitor ``column``)
+    over ``window`` against the exact 4 nu k^2 (k = 2 pi / length): {rate, exact,
+    rate_error (relative), ke_end_error (the last value against e0 exp(-4 nu k^2 t))}."""
+    pr = read_probes(run_dir)
+    t, e = pr["time"], pr[column]
+    exact = 4.0 * nu * (2.0 * np.pi / length) ** 2
+    rate = decay_rate(t, e, window)
+    return {"rate": rate, "exact": exact, "rate_error": rate / exact - 1.0,
+            "ke_end_error": float(e[-1] / (e[0] * np.exp(-exact * t[-1])) - 1.0),
+            "time": float(t[-1])}

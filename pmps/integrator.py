@@ -92,6 +92,8 @@ class Stepper:
         self.n_ghost = 0
         self.state = None          # the last step's LocalState
         self.vmax = 0.0
+        # the first step obeys the limits too (an initial velocity field, a viscous flow)
+        self.dt = self._next_dt()
 
     def resume(self, t, step, removed=0, saved=None):
         """Go on from a saved state at time t after ``step`` steps, ``removed`` particles

@@ -79,6 +79,45 @@ def laplacian_vector(x, f, indptr, indices, nrows, rows, re, kernel, coef):
     return out
 
 
+@numba.njit(cache=True)
+def laplacian_no_slip(x, f, indptr, indices, nrows, rows, re, kernel, coef, solid, depth,
+                      beta_max):
+    """<lap f>_i as :func:`laplacian_vector`, with a solid neighbour j's difference
+    f_j - f_i scaled by beta_ij = min(beta_max, 1 + d_j / d_i) (Morris et al. 1997, eq.
+    31): d_j the depth of j behind its wall surface, d_i = depth[i, wall_index] the fluid
+    row's distance in front of it, so f_j acts as the fluid's velocity mirrored through
+    the surface (no slip at the surface, not at the wall row).  ``solid[j]``: the wall
+    entry of j (-1: not solid); ``depth`` (N, 1 + n_walls): column 0 a solid's own depth,
+    column 1 + k a row's distance in front of wall k."""
+    m = f.shape[1]
+    out = np.zeros((nrows, m))
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        s0 = s1 = s2 = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            w = weight(np.sqrt(dist2(x, i, j)), re, kernel)
+            k = solid[j]
+            if k >= 0 and w > 0.0:
+                di = depth[i, 1 + k]
+                beta = beta_max
+                if di > 0.0:
+                    beta = min(beta_max, 1.0 + depth[j, 0] / di)
+                w *= beta
+            s0 += w * (f[j, 0] - f[i, 0])
+            if m > 1:
+                s1 += w * (f[j, 1] - f[i, 1])
+            if m > 2:
+                s2 += w * (f[j, 2] - f[i, 2])
+        out[i, 0] = coef * s0
+        if m > 1:
+            out[i, 1] = coef * s1
+        if m > 2:
+            out[i, 2] = coef * s2
+    return out
+
+
 @numba.njit(cache=True, inline="always")
 def _row_minimum(x, p, indptr, indices, i, use, re):
     """P_hat_i: the minimum of P over i and its neighbours j (use[j]) within re."""

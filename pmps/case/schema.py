@@ -204,6 +204,14 @@ class Scheme:
                             "near_surface, the same only for wall particles with a "
                             "free-surface fluid particle within re_n (a covered corner, "
                             "whose n* is low because of the wall's shape, stays in the PPE).")
+    viscous_wall: str = key(choice("fixed", "mirrored"), "fixed",
+                            "How wall and dummy particles enter the viscous term (2D): "
+                            "fixed, with their own velocity (0, or walls[k].velocity), so the "
+                            "fluid sticks about where the wall row is; mirrored, as the "
+                            "fluid's velocity mirrored through the wall surface, a solid "
+                            "neighbour's difference scaled by min(10, 1 + d_wall/d_fluid) "
+                            "(Morris et al. 1997): no slip at the surface (viscous start-up "
+                            "flows, cases/verify).")
     wall_pressure: str = key(choice("ppe", "extrapolated"), "ppe",
                              "single_layer: pressure of the active, free wall particles used "
                              "by the gradient and written out: ppe, their own PPE row's "
