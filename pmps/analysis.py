@@ -309,3 +309,39 @@ def taylor_green_figures(run_dir, nu, length, column="ke", window=None):
     return {"rate": rate, "exact": exact, "rate_error": rate / exact - 1.0,
             "ke_end_error": float(e[-1] / (e[0] * np.exp(-exact * t[-1])) - 1.0),
             "time": float(t[-1])}
+
+
+# the times Morris et al. (1997) tabulate (pmps/data/morris_1997_*.csv) [s]
+STARTUP_TIMES = (0.0225, 0.045, 0.1125, 0.225, 1.0)
+
+
+def verification_figures(run_dir):
+    """The error figures of a run of one of cases/verify (told apart by the case's name:
+    elliptical_drop, poiseuille, couette, taylor_green), their parameters read from the
+    run's case.yaml.  Start-up flows: {'errors': {t: L2 error / u_max}, 'u_max'}."""
+    import yaml
+    with open(os.path.join(run_dir, "case.yaml"), encoding="utf-8") as f:
+        case = yaml.safe_load(f)
+    name, l0 = case["name"], case["particles"]["l0"]
+    nu = case["physics"]["viscosity"]
+    if name == "elliptical_drop":
+        b = case["fluid"][0]
+        return elliptical_drop_figures(run_dir, b["radii"][0], b["velocity_gradient"][0][0], l0,
+                                       rho=case["physics"]["density"])
+    if name == "taylor_green":
+        length = case["domain"]["upper"][0] - case["domain"]["lower"][0]
+        return taylor_green_figures(run_dir, nu, length)
+    if name in ("poiseuille", "couette"):
+        b = case["fluid"][0]
+        lower, width = b["lower"][1], b["upper"][1] - b["lower"][1]
+        times = [t for t in STARTUP_TIMES if t <= case["time"]["end"] + 1e-9]
+        if name == "poiseuille":
+            force = case["physics"]["gravity"][0]
+            u_max = force * width ** 2 / (8.0 * nu)
+            exact = (lambda y, t: poiseuille_exact(y, t, force, nu, width))
+        else:
+            v0 = max((w["velocity"][0] for w in case["walls"] if w.get("velocity")), key=abs)
+            u_max = abs(v0)
+            exact = (lambda y, t: couette_exact(y, t, v0, nu, width))
+        return {"errors": profile_errors(run_dir, exact, times, u_max, lower), "u_max": u_max}
+    raise ValueError(f"{name}: not a verification case (cases/verify)")

@@ -72,7 +72,8 @@ def _fluid(c):
             raise CaseError(f"{path}.radii: expected positive semi-axes, got {list(b['radii'])}")
         if b["velocity_origin"] is None and b["velocity_gradient"] is not None:
             lo, hi = fluid_bounds(b)
-            b["velocity_origin"] = tuple(0.5 * (a + z) for a, z in zip(lo, hi))
+            b["velocity_origin"] = (tuple(b["centre"]) if b["type"] == "ellipse" else
+                                    tuple(0.5 * (a + z) for a, z in zip(lo, hi)))
         elif b["velocity_origin"] is not None and b["velocity_gradient"] is None:
             raise CaseError(f"{path}.velocity_origin: not used without velocity_gradient")
         if b["taylor_green"] is not None and (b["type"] != "box" or dimension(c) != 2):
