@@ -151,6 +151,7 @@ class Bench:
         self.reused = []
         # each study's runs, for the summary and the phases; None until it has run
         self.headline = self.hydro = self.dam = self.variants = self.stress = None
+        self.verification = None
         self.solver = self.solver_labels = None
         self.scaling = self.split = None
         os.makedirs(self.runs_dir, exist_ok=True)

@@ -27,22 +27,26 @@ PEERS = {"wall": (12.0, 17.0), "front": (0.22, 0.31)}
 # are the headline runs.  benchmarks/README.md records the measured durations.
 SETTINGS = {
     "quick": dict(
-        sections=("headline", "hydro", "dam", "variants", "solver", "scaling"),
+        sections=("headline", "hydro", "dam", "variants", "solver", "scaling", "verification"),
         headline_end=0.38, headline_repeats=3, headline_seeds=(0, 1, 2),
         hydro_l0=(0.02, 0.01, 0.005), hydro_end=0.8, hydro_window=(0.4, 0.8),
         dam_l0=(0.016, 0.008, 0.004), dam_end=0.38,
         variants_end=0.4,
         solver_dam_end=0.2, solver_hydro_end=0.02, solver_hydro_l0=(0.01, 0.005, 0.0025),
         scaling_l0=0.00125, scaling_end=0.01, split_end=0.1,
+        verify_drop_l0=(0.05, 0.025, 0.0125), verify_startup_l0=(1e-4, 5e-5, 2.5e-5),
+        verify_startup_end=0.225, verify_tg_l0=(0.05, 0.04, 0.02), verify_tg_end=0.635,
         timeout=1800),
     "full": dict(
-        sections=("headline", "hydro", "dam", "variants", "solver", "scaling"),
+        sections=("headline", "hydro", "dam", "variants", "solver", "scaling", "verification"),
         headline_end=0.38, headline_repeats=3, headline_seeds=(0, 1, 2),
         hydro_l0=(0.02, 0.01, 0.005, 0.0025), hydro_end=2.0, hydro_window=(0.5, 2.0),
         dam_l0=(0.016, 0.008, 0.004, 0.002), dam_end=1.0,
         variants_end=0.4,
         solver_dam_end=0.2, solver_hydro_end=0.02, solver_hydro_l0=(0.01, 0.005, 0.0025),
         scaling_l0=0.00125, scaling_end=0.05, split_end=0.5,
+        verify_drop_l0=(0.05, 0.025, 0.0125), verify_startup_l0=(1e-4, 5e-5, 2.5e-5),
+        verify_startup_end=1.0, verify_tg_l0=(0.04, 0.02, 0.01), verify_tg_end=1.27,
         timeout=7200),
     "stress": dict(
         sections=("stress",),

@@ -208,7 +208,12 @@ def test_elliptical_drop_coarse(tmp_path):
 
 
 def test_taylor_green_coarse(tmp_path):
-    f = run_case(tmp_path, "taylor_green", "particles.l0=0.04", "time.end=0.3")
+    """No free surface, periodic in both axes: the PPE solved up to a constant.  Half a
+    decay time at l0 = L/25: the kinetic energy within 10 % of exp(-4 nu k^2 t) at the end
+    (measured +1.3 %, the fitted rate +5.3 %; it swings by up to +-40 % on the way:
+    docs/verification.md)."""
+    f = run_case(tmp_path, "taylor_green", "particles.l0=0.04", "time.end=0.635")
     print(f)
-    assert f["rate"] > 0
     assert abs(f["ke_end_error"]) < 0.1
+    p = analysis.read_frames(str(tmp_path / "taylor_green" / "state.h5"))[-1]["pressure"]
+    assert abs(p.mean()) < 1e-6 * np.abs(p).max()

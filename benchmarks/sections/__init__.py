@@ -4,9 +4,10 @@ from .scaling import sec_phases, sec_scaling
 from .solver import sec_solver
 from .stress import sec_stress
 from .studies import sec_dam, sec_hydro, sec_variants
+from .verification import sec_verification
 
 SECTIONS = {"headline": sec_headline, "hydro": sec_hydro, "dam": sec_dam,
             "variants": sec_variants, "solver": sec_solver, "scaling": sec_scaling,
-            "stress": sec_stress}
+            "stress": sec_stress, "verification": sec_verification}
 
 __all__ = ["SECTIONS", "sec_phases"]
