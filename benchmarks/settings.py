@@ -35,7 +35,7 @@ SETTINGS = {
         solver_dam_end=0.2, solver_hydro_end=0.02, solver_hydro_l0=(0.01, 0.005, 0.0025),
         scaling_l0=0.00125, scaling_end=0.01, split_end=0.1,
         verify_drop_l0=(0.05, 0.025, 0.0125), verify_startup_l0=(1e-4, 5e-5, 2.5e-5),
-        verify_startup_end=0.225, verify_tg_l0=(0.05, 0.04, 0.02), verify_tg_end=0.635,
+        verify_startup_end=0.225, verify_tg_l0=(0.05, 0.04, 0.02), verify_tg_end=1.27,
         timeout=1800),
     "full": dict(
         sections=("headline", "hydro", "dam", "variants", "solver", "scaling", "verification"),
