@@ -139,11 +139,12 @@ def plot_snapshots(run_dir, out, times, vmax=None):
         if fl.any():
             hi[-1] = min(hi[-1], x[fl, -1].max() + 0.1 * (hi[0] - lo[0]))
         span = np.maximum(hi - lo, 1e-12)
-        width = float(np.clip(4.5 * span[0] / span[-1] + 1.8, 5.0, 12.0))
-        fig, ax = plt.subplots(figsize=(width, 4.5))
+        fig, ax = plt.subplots(figsize=_snapshot_size(span[0] / span[-1]))
         ax.scatter(x[~fl, 0], x[~fl, 1], s=2, c="0.6", marker="s")
-        sc = ax.scatter(x[fl, 0], x[fl, 1], s=4, c=p[fl], cmap="jet", vmin=0, vmax=scale)
-        fig.colorbar(sc, ax=ax, label="pressure [Pa]")
+        # pressure in units of rho g H (H the deepest region's height), a perceptual map
+        sc = ax.scatter(x[fl, 0], x[fl, 1], s=4, c=p[fl] / scale, cmap="viridis", vmin=0,
+                        vmax=1)
+        fig.colorbar(sc, ax=ax, label=f"pressure / rho g H  (rho g H = {scale:.4g} Pa)")
         ax.set_aspect("equal")
         pad = 0.03 * span.max()
         ax.set_xlim(lo[0] - pad, hi[0] + pad)
@@ -153,6 +154,14 @@ def plot_snapshots(run_dir, out, times, vmax=None):
         ax.set_ylabel("y [m]")
         paths.append(_save(fig, out, f"snapshot_{name}_t{f['time']:.2f}.png"))
     return paths
+
+
+def _snapshot_size(aspect):
+    """(width, height) [in] of a snapshot whose view is ``aspect`` = width / height: the
+    axes fill the figure whether the domain is wide (a channel) or tall (a column)."""
+    if aspect >= 1.0:
+        return float(np.clip(4.5 * aspect + 1.8, 5.0, 12.0)), 4.5
+    return float(np.clip(6.0 * aspect + 2.2, 3.5, 12.0)), 6.0
 
 
 def _late_frames(run_dir):

@@ -1,0 +1,62 @@
+# The ogee spillway of Chatila & Tabbara (2004), the source paper's third case
+# (method.md section 7): a USACE-WES standard crest, design head Hd = 0.0508 m, vertical
+# upstream face, weir height 0.20 m, 60-degree chute, zero bed slope.  Water starts level
+# at Hd over the crest and at rest; an inlet 0.5 m upstream feeds it at 0.1025 m/s (the
+# paper's figure; q = 0.0256 m^2/s over the inlet's 0.25 m, consistent with the weir
+# formula: pmps/data/usace_wes_crest_geometry_vertical_face.csv and the estimates in the
+# source's chatila_tabbara_2004_derived_estimates.csv put P near 0.20 m).  What spills
+# runs down the chute and leaves through the outlet at its end.
+#
+#   launch/run cases/spillway.yaml                             # 2 ranks, l0 = 5 mm
+#   launch/run cases/spillway.yaml --set particles.l0=0.0025   # the finer resolution
+#   .venv/bin/python -m pmps plot runs/spillway                # nappe, crest pressures
+#
+# Gauges (probes.csv): head, the water level 4 Hd upstream above the crest [m]; q_in, the
+# flux 5 cm past the inlet; q_crest, over the crest; q_out, across the chute near its end
+# [m^2/s per metre of width]; created / removed, the inlet's and the outlet's particles.
+name: spillway
+domain:
+  lower: [-0.56, -0.01]
+  upper: [0.3, 0.36]
+particles:
+  l0: 0.005
+fluid:
+  - lower: [-0.5, 0.0]       # the reservoir, level at 0.2508 m (Hd over the crest); the
+    upper: [0.0, 0.2508]     # weir cuts it
+    fit_walls: true
+walls:
+  - type: path               # the bed under the inflow rows, the weir's face, the crest
+    start: [-0.55, 0.0]      # and the chute, the fluid above (on the left of travel)
+    path:
+      - line: [-0.014326, 0.0]                 # the face's foot: x = -0.282 Hd
+      - wes_crest: {apex: [0.0, 0.2], design_head: 0.0508, chute_angle: 60, chute_to: 0.05}
+inlets:
+  - name: in
+    points: [[-0.5, 0.2508], [-0.5, 0.0]]      # flowing in +x
+    velocity: 0.1025
+outlets:
+  - name: out                # below the chute's end (x = 0.1354 m, y = 0.05 m)
+    points: [[0.1354, 0.05], [0.3, 0.05]]
+physics:
+  viscosity: 1.0e-6
+scheme:
+  preset: improved
+time:
+  end: 5.0
+  dt_max: 1.0e-3
+output:
+  interval: 0.1
+  probe_interval: 0.01
+probes:
+  - name: p_bed              # the reservoir's floor, 0.25 m upstream of the face
+    position: [-0.25, 0.0]
+  - name: p_apex             # the crest's apex
+    position: [0.0, 0.2]
+monitors:
+  - {name: head, type: elevation, at: -0.2032, origin: 0.2}
+  - {name: q_in, type: flux, line: [[-0.45, 0.35], [-0.45, 0.0]]}
+  - {name: q_crest, type: flux, line: [[0.0, 0.35], [0.0, 0.2]]}
+  - {name: q_out, type: flux, line: [[0.1633, 0.1017], [0.12, 0.0767]]}
+  - {name: created, type: created, of: in}
+  - {name: removed, type: removed, of: out}
+  - {name: lost, type: removed, of: domain}
