@@ -16,12 +16,8 @@ fluid:
     upper: [0.6, 0.45]
     fit_walls: true
 walls:
-  # down the left side, round the floor, up the right side: one run without corners, its
-  # particles stepped l0 from the free end at the start, which sits on a half-cell of the
-  # water's lattice (y = 65.5 l0) so the left side's row lines up with the fluid rows
-  # (at l0 = 5 mm: --set 'walls.0.start=[0.0,0.6525]')
-  - type: path
-    start: [0.0, 0.655]
+  - type: path               # down the left side, round the floor, up the right side
+    start: [0.0, 0.65]
     path:
       - line: [0.0, 0.3]
       - arc: {centre: [0.3, 0.3], sweep: 180}

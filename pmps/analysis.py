@@ -146,14 +146,41 @@ def water_level(frame, l0):
     return float(np.median(x[order[last], -1])) + 0.5 * l0
 
 
+def wall_hydrostatic_mean(frames, l0, rho=1000.0, g=9.81, min_depth=0.0):
+    """wall_hydrostatic of the frames' mean: each wall particle's pressure averaged over
+    ``frames`` (walls do not move: matched by id) against rho g times its mean depth;
+    also ``worst_frame``, the largest per-frame ``worst``."""
+    from .particles import WALL, is_wall_row
+    ids = None
+    p_sum, level_sum = None, 0.0
+    for f in frames:
+        w = is_wall_row(f["kind"])
+        order = np.argsort(f["id"][w])
+        p = f["pressure"][w][order]
+        if ids is None:
+            ids, x = f["id"][w][order], f["position"][w][order]
+            p_sum = np.zeros(len(ids))
+        p_sum += p
+        level_sum += water_level(f, l0)
+    mean = {"position": x, "pressure": p_sum / len(frames),
+            "kind": np.full(len(ids), WALL, np.int8)}
+    level = level_sum / len(frames)
+    out = _wall_figures(mean, level, l0, rho, g, min_depth)
+    out["worst_frame"] = max(wall_hydrostatic(f, l0, rho, g, min_depth)["worst"] for f in frames)
+    return out
+
+
 def wall_hydrostatic(frame, l0, rho=1000.0, g=9.81, min_depth=0.0):
     """Wall particles of still water against rho g (depth), depth = water_level - y: a
     dict with ``level`` [m], ``count`` (wall particles deeper than ``min_depth``),
     ``worst`` (the largest |P / rho g depth - 1| among them), ``worst_at`` (its position),
     ``worst_depth`` [m] and ``max_dev`` (the largest |P - rho g depth| / rho g H, H the
     deepest wall particle's depth)."""
+    return _wall_figures(frame, water_level(frame, l0), l0, rho, g, min_depth)
+
+
+def _wall_figures(frame, level, l0, rho, g, min_depth):
     from .particles import is_wall_row
-    level = water_level(frame, l0)
     x, p = frame["position"], frame["pressure"]
     w = is_wall_row(frame["kind"]) & (level - x[:, -1] > min_depth)
     depth = level - x[w, -1]
