@@ -19,3 +19,8 @@ fi
 export OMP_NUM_THREADS="${OMP_NUM_THREADS:-1}" NUMBA_NUM_THREADS="${NUMBA_NUM_THREADS:-1}"
 # Quiet OpenMPI's warnings about missing high-speed fabrics on laptops.
 export OMPI_MCA_btl_vader_single_copy_mechanism="${OMPI_MCA_btl_vader_single_copy_mechanism:-none}"
+# One line per error: no mpirun boilerplate after a rank's non-zero exit or MPI_Abort
+# (pmps prints the reason itself); a rank killed by a signal then shows only in mpirun's
+# exit status (137: SIGKILL, e.g. out of memory).  OMPI_MCA_orte_execute_quiet=0 brings
+# mpirun's messages back.
+export OMPI_MCA_orte_execute_quiet="${OMPI_MCA_orte_execute_quiet:-1}"

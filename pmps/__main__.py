@@ -30,6 +30,9 @@ def _parser():
     ap.add_argument("--restart", action="store_true",
                     help="go on from the last frame in the run directory (after a crash, a "
                          "job's time limit, or with a later time.end), appending to its files")
+    ap.add_argument("--force", action="store_true",
+                    help="replace the run in the run directory (its files are removed first); "
+                         "without it, or --restart, a directory holding a run is refused")
     ap.add_argument("--quiet", action="store_true", help="no progress lines")
     ap.add_argument("--debug", action="store_true", help="full tracebacks on errors")
     ap.add_argument("--max-particles", type=int, metavar="N",
@@ -90,11 +93,13 @@ def main(argv=None):
     args, rest = _parser().parse_known_args(argv)
     rest, unknown = _split_options(rest)
     from .case import CaseError, load
+    from .io.rundir import RunDirError
     from . import ppe
     ppe.init_petsc(rest)   # before anything imports PETSc
     from .parallel import Distributor
     dist = Distributor()
     root = dist.rank == 0
+    rundir = None
     try:
         if unknown:
             raise CaseError(_unknown_option(unknown))
@@ -107,12 +112,20 @@ def main(argv=None):
         from . import sizing
         _, need = sizing.check(case, dist.size, args.max_particles)   # before any particle
         _check_petsc(case, dist, given)
+        if not check:     # the directory is claimed before any particle is made
+            rundir = _claim(args, case, dist)
         from . import geometry
         x, kind, _ = geometry.generate(case)   # geometry errors are case errors too
     except CaseError as e:
+        if rundir is not None:
+            rundir.abandon()
         if root:
-            print(f"pmps: case error: {e}", file=sys.stderr)
-        return 2
+            print(f"pmps: case error: {e}", file=sys.stderr, flush=True)
+        return _leave(dist, 2)
+    except RunDirError as e:
+        if root:
+            print(f"pmps: {e}", file=sys.stderr, flush=True)
+        return _leave(dist, 2)
     if check:
         if root:
             from .particles import KIND_NAMES
@@ -120,16 +133,51 @@ def main(argv=None):
             print(f"pmps: {args.case} is valid: d = {case.dim}, l0 = {case.l0} m, particles "
                   f"{counts}, about {need / 2 ** 20:.0f} MiB per rank on {dist.size} rank(s)")
         return 0
-    from .run import COLLECTIVE_ERRORS, RestartError, Run
+    try:
+        return _run(args, case, dist, rundir)
+    finally:
+        rundir.release()
+
+
+def _claim(args, case, dist):
+    """The run directory, claimed (RunDirError when it cannot be used)."""
+    from .io.rundir import RunDirError, claim, default_out
+    if args.restart and args.force:
+        raise RunDirError("--restart goes on from the run in the directory, --force replaces "
+                          "it: give one of them")
+    out = args.out or default_out(case.name)
+    rd = claim(out, dist, restart=args.restart, force=args.force)
+    if dist.rank == 0 and rd.stale:
+        h = rd.stale
+        print(f"pmps: {out}: the lock of a run that ended without releasing it (pid "
+              f"{h[1] if len(h) > 1 else '?'}) was taken over", file=sys.stderr, flush=True)
+    return rd
+
+
+def _leave(dist, code):
+    """Every rank returns ``code`` together (after an error all ranks agree on): rank 0's
+    line is out before mpirun sees a non-zero exit and ends the others."""
+    sys.stderr.flush()
+    dist.barrier()
+    return code
+
+
+def _run(args, case, dist, rundir):
+    from .run import COLLECTIVE_ERRORS, Interrupted, RestartError, Run, StopSignals
+    root = dist.rank == 0
+    out = rundir.path
     dist.axis = case.parallel.axis
-    out = args.out or os.path.join("runs", case.name)
+    stop = StopSignals().install()    # from here SIGINT/SIGTERM end the run cleanly
+    run = None
     try:
         try:
             run = Run(case, out, dist, quiet=args.quiet, restart=args.restart)
         except RestartError as e:
             if root:
-                print(f"pmps: {e}", file=sys.stderr)
-            return 2
+                print(f"pmps: {e}", file=sys.stderr, flush=True)
+            return _leave(dist, 2)
+        if args.force and rundir.existing:
+            rundir.clear()
         if root and not args.quiet:
             n = run.n_initial
             print(f"pmps: {case.name}: {n['fluid']} fluid, {n['wall']} wall, {n['dummy']} dummy "
@@ -145,21 +193,42 @@ def main(argv=None):
             if r:
                 print(f"pmps: restarting from the frame at t = {r['time']:.6g} s (step "
                       f"{r['step']})", flush=True)
-        run.run()
+        run.run(stop)
     except COLLECTIVE_ERRORS as e:
+        note = f"; {run.write_error}" if run is not None and run.write_error else ""
         if root:
-            print(f"pmps: run stopped: {e}", file=sys.stderr)
-            print(f"pmps: what was written so far is in {out}", file=sys.stderr)
+            if isinstance(e, Interrupted):
+                print(f"pmps: {e} (the run so far is in {out}){note}", file=sys.stderr)
+            else:
+                print(f"pmps: run stopped: {e} (what was written so far is in {out}){note}",
+                      file=sys.stderr)
         if args.debug:
             raise
-        return 1
-    except Exception:
-        import traceback
-        traceback.print_exc()
+        return _leave(dist, 128 + e.signum if isinstance(e, Interrupted) else 1)
+    except Exception as e:   # raised on this rank alone: the others may be in a collective
+        if args.debug:
+            import traceback
+            traceback.print_exc()
+        if run is not None and run.status.startswith("failed at"):
+            what = run.status
+            what += f"; {run.write_error}" if run.write_error else f" (summary.json in {out})"
+        else:
+            what = f"failed before the first step: rank {dist.rank}: {type(e).__name__}: {e}"
+        print(f"pmps: {what}" + ("" if args.debug else "  [--debug: traceback]"),
+              file=sys.stderr, flush=True)
+        if root:
+            rundir.release()
+        sys.stdout.flush()
         sys.stderr.flush()
         if dist.size > 1:
             dist.abort(1)
-        return 1
+        os._exit(1)   # no clean-up at exit: it would retry what failed (HDF5 may crash)
+    finally:
+        stop.restore()
+    if run.write_error:
+        if root:
+            print(f"pmps: run finished, but {run.write_error}", file=sys.stderr)
+        return _leave(dist, 1)
     if root and not args.quiet:
         st = run.stepper
         print(f"pmps: done: {st.step_count} steps to t = {st.t:.4g} s in {run.wall_time:.1f} s "
@@ -167,6 +236,9 @@ def main(argv=None):
               f"output in {out}", flush=True)
     return 0
 
-
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:    # Ctrl-C before the run's own handler is installed
+        print("pmps: interrupted before the run started", file=sys.stderr)
+        sys.exit(130)

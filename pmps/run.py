@@ -10,7 +10,9 @@ from __future__ import annotations
 import json
 import os
 import platform
+import signal
 import time
+import traceback
 
 import numpy as np
 import yaml
@@ -22,16 +24,57 @@ from .initial import RestartError, initial_particles, next_free_id
 from .integrator import Stepper, Unstable
 from .monitors import monitor_values
 from .io import ProbeTable, StateFile, write_xdmf
-from .io.hdf5 import read_last_frame
+from .io.hdf5 import NoSpace, read_last_frame
+from .io.rundir import write_atomic
 from .particles import KIND_NAMES
 from .parallel import Distributor
 from .ppe import SolverError
 
+
+
+class Interrupted(Exception):
+    """SIGINT or SIGTERM reached some rank: every rank stopped at the same step boundary."""
+
+    def __init__(self, message, signum):
+        super().__init__(message)
+        self.signum = signum
+
+
 # errors raised on every rank at once (decided from global reductions): after one of
 # these the ranks can still finish collectively
-COLLECTIVE_ERRORS = (Unstable, SolverError, KeyboardInterrupt)
+COLLECTIVE_ERRORS = (Unstable, SolverError, Interrupted, NoSpace)
 
-__all__ = ["Run", "RestartError", "COLLECTIVE_ERRORS", "initial_particles"]
+__all__ = ["Run", "RestartError", "COLLECTIVE_ERRORS", "Interrupted", "StopSignals",
+           "initial_particles"]
+
+
+class StopSignals:
+    """SIGINT and SIGTERM only set a flag; the loop combines the flags of all ranks at
+    each step boundary, so every rank stops after the same step (mpirun turns Ctrl-C
+    into SIGTERM to the ranks; a job scheduler sends SIGTERM)."""
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+    def __init__(self):
+        self.caught = None       # the first signal's number
+        self._old = {}
+
+    def _handler(self, signum, frame):
+        if self.caught is None:
+            self.caught = signum
+
+    def install(self):
+        try:
+            for s in self.SIGNALS:
+                self._old[s] = signal.signal(s, self._handler)
+        except ValueError:       # not the main thread: signals stay as they were
+            pass
+        return self
+
+    def restore(self):
+        for s, h in self._old.items():
+            signal.signal(s, h)
+        self._old = {}
 
 
 class Run:
@@ -56,6 +99,9 @@ class Run:
                 parts = initial_particles(case, self.dist, frame, generated)
             except ValueError as e:
                 raise RestartError(f"cannot restart from {out_dir}: {e}") from None
+            except (KeyError, TypeError, IndexError, OSError, RuntimeError) as e:  # damaged
+                raise RestartError(f"cannot restart from {out_dir}: its state.h5 is damaged "
+                                   f"({type(e).__name__}: {e})") from None
         else:
             parts = initial_particles(case, self.dist, generated=generated)
         self.restarted_from = None if frame is None else {"time": frame["time"],
@@ -105,7 +151,18 @@ class Run:
                                        surface, self.stepper.boundaries.counts())
 
     # -- the loop --------------------------------------------------------------
-    def run(self):
+    def run(self, stop=None):
+        """The time loop.  ``stop``: a StopSignals already installed (the command line
+        installs it before the run is built); without it the loop installs its own."""
+        own = stop is None
+        stop = StopSignals().install() if own else stop
+        try:
+            return self._loop(stop)
+        finally:
+            if own:
+                stop.restore()
+
+    def _loop(self, stop):
         case, st, dist = self.case, self.stepper, self.dist
         root = dist.rank == 0
         if root:
@@ -156,6 +213,13 @@ class Run:
                     if h5.frames[-1][1] < st.t - eps:
                         write_frame()     # the final state too (a restart goes on from it)
                     break
+                signum = int(dist.max(stop.caught or 0))   # any rank's signal stops all
+                if signum:
+                    if h5.frames[-1][1] < st.t - eps:
+                        write_frame()     # the last complete step, to go on from
+                    raise Interrupted(f"interrupted at t = {st.t:.6g} s (step "
+                                      f"{st.step_count}, {signal.Signals(signum).name}), "
+                                      "restart with --restart", signum)
                 # the step lands on the next frame, probe row and the end
                 st.step(until=(next_frame, end) + ((next_probe,) if columns and pi > 0 else ()))
                 now = time.perf_counter()
@@ -168,26 +232,47 @@ class Run:
                     last_progress = now
             self.status = "finished"
         except BaseException as e:  # keep what was written, record why it stopped
-            self.status = f"failed at t = {st.t:.6g} s, step {st.step_count}: {e}"
             collective = isinstance(e, COLLECTIVE_ERRORS)
+            where = f"t = {st.t:.6g} s, step {st.step_count}"
+            if isinstance(e, Interrupted):
+                self.status = str(e)
+            elif collective:
+                self.status = f"failed at {where}: {e}"
+            else:   # this rank alone: name it, for the one line the command prints
+                self.status = f"failed at {where}: rank {dist.rank}: {type(e).__name__}: {e}"
+                self.error = e
             self._finish(t_wall0, h5, probes, collective)
             raise
         self._finish(t_wall0, h5, probes, True)
         return self
 
     def _finish(self, t_wall0, h5, probes, collective):
-        """Close the files and write summary.json.  After an error raised on some ranks
-        only, nothing collective may run: rank 0 then writes what it knows alone."""
+        """Close the files and write summary.json (atomically).  After an error raised on
+        some ranks only, nothing collective may run: the failing rank writes what it knows
+        alone.  A file that cannot be written (a full disk) is noted in write_error."""
         self.wall_time = time.perf_counter() - t_wall0
-        probes.close()
+        failed = []    # (file, reason) of what could not be written (a full disk)
+
+        def attempt(name, f):   # the stop's own reason is reported first
+            try:
+                f()
+            except OSError as e:
+                failed.append((name, e.strerror or str(e)))
+        attempt("probes.csv", probes.close)
         if collective:
-            h5.close()
-            self._write_summary()
-        elif self.dist.rank == 0:
-            with open(os.path.join(self.out_dir, "summary.json"), "w") as f:
-                json.dump({"case": self.case.name, "status": self.status,
-                           "ranks": self.dist.size, "steps": self.stepper.step_count,
-                           "time": self.stepper.t}, f, indent=1)
+            attempt("state.h5", h5.close)
+            s = self.summary()
+            if self.dist.rank == 0:
+                attempt("summary.json", lambda: self._write_json(s))
+        else:   # the failing rank writes it (the others may be stuck in a collective)
+            e = getattr(self, "error", None)
+            attempt("summary.json", lambda: self._write_json({
+                "case": self.case.name, "status": self.status, "ranks": self.dist.size,
+                "steps": self.stepper.step_count, "time": self.stepper.t,
+                "restarted_from": self.restarted_from, "failed_rank": self.dist.rank,
+                "traceback": "".join(traceback.format_exception(e)) if e else None}))
+        self.write_error = (f"not written: {', '.join(n for n, _ in failed)} ({failed[0][1]})"
+                            if failed else None)
 
     def _progress(self, now, ref):
         """One progress line; rate and ETA from the steps since ``ref`` = (wall time,
@@ -252,8 +337,5 @@ class Run:
                                          "max": int(max(bi)) if bi else 0}
         return out
 
-    def _write_summary(self):
-        s = self.summary()
-        if self.dist.rank == 0:
-            with open(os.path.join(self.out_dir, "summary.json"), "w") as f:
-                json.dump(s, f, indent=1)
+    def _write_json(self, s):
+        write_atomic(os.path.join(self.out_dir, "summary.json"), json.dumps(s, indent=1))

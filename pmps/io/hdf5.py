@@ -24,11 +24,20 @@ frame holds all a run needs to go on from it (``pmps CASE --restart``).
 from __future__ import annotations
 
 import json
+import os
+import re
+import sys
 
 import h5py
 import numpy as np
 
 FIELDS = ("position", "velocity", "pressure", "kind", "id", "surface")
+# room kept free beside a frame (its metadata, probes.csv, summary.json, closing the file)
+SPARE_BYTES = 256 * 1024
+
+
+class NoSpace(OSError):
+    """Not enough free disk for the next frame (decided on every rank together)."""
 
 
 class StateFile:
@@ -43,6 +52,8 @@ class StateFile:
             raise RuntimeError("h5py was not built with MPI: run under mpirun with Debian's "
                                "python3-h5py-mpi (launch/run does)")
         kw = dict(driver="mpio", comm=dist.comm) if parallel else {}
+        self.path = path
+        _quiet_failed_writes()
         self.f = h5py.File(path, "w" if resume_at is None else "r+", **kw)
         self.f.attrs["case"] = json.dumps(case_dict)
         self.f.attrs["dim"] = dim
@@ -89,9 +100,24 @@ class StateFile:
         n = parts.n
         offset = self.dist.exscan(n)
         total = self.dist.sum(n)
-        self._connectivity(total)
+        # HDF5 cannot recover from a full disk (it may crash at exit): check first, the
+        # frame's size being position, velocity (d float64 each), 18 bytes of the other
+        # fields and 8 of the connectivity (once per particle count)
+        need = total * (16 * parts.dim + 26) + SPARE_BYTES
+        free = self.dist.bcast(self._free() if self.dist.rank == 0 else None)
+        if free < need:
+            raise NoSpace(28, f"No space left on device for the next frame (it needs "
+                              f"{need / 1e3:.0f} kB, {free / 1e3:.0f} kB free)", self.path)
         name = f"{self._next:06d}"
         self._next += 1
+        try:
+            self._connectivity(total)
+            self._write(name, total, offset, n, t, step, parts, next_id)
+        except (RuntimeError, OSError) as e:     # HDF5 reports a full disk as RuntimeError
+            raise self._failed(e) from None
+        self.frames.append((name, float(t), int(step), int(total)))
+
+    def _write(self, name, total, offset, n, t, step, parts, next_id):
         g = self.f["frames"].create_group(name)
         data = {"position": parts.x, "velocity": parts.u, "pressure": parts.p,
                 "kind": parts.kind.astype(np.int8), "id": parts.gid.astype(np.int64),
@@ -111,35 +137,102 @@ class StateFile:
         g.attrs["time"] = t
         g.attrs["step"] = step
         self.f.flush()
-        self.frames.append((name, float(t), int(step), int(total)))
+
+    def _free(self):
+        st = os.statvfs(os.path.dirname(os.path.abspath(self.path)))
+        return st.f_bavail * st.f_frsize
+
+    def _failed(self, e):
+        """The OSError to raise after a failed write (one line, with its errno), once the
+        file is dropped: HDF5 would retry the write at every later step and at exit."""
+        text = str(e)
+        m = re.search(r"errno = (\d+)", text)
+        err = (OSError(int(m.group(1)), os.strerror(int(m.group(1))), self.path) if m else
+               OSError(None, text.splitlines()[0] if text else type(e).__name__, self.path))
+        try:
+            self.f.close()
+        except Exception:
+            pass
+        self.f = None
+        return err
 
     def close(self):
         if self.f is not None:
-            self.f.close()
+            try:
+                self.f.close()
+            except (RuntimeError, OSError) as e:
+                self.f = None
+                raise self._failed(e) from None
             self.f = None
+
+
+def _quiet_failed_writes():
+    """Once a write has failed (a full disk), every h5py object of the file that is freed
+    reports it again (an ignored exception, printed through both hooks): those repeats
+    are dropped; the write's own error is raised and reported once."""
+    if getattr(sys.unraisablehook, "pmps", False):
+        return
+
+    def repeat(e):
+        return isinstance(e, RuntimeError) and "write failed" in str(e)
+    unraisable, excepthook = sys.unraisablehook, sys.excepthook
+
+    def quiet_unraisable(u):
+        if not (repeat(u.exc_value) and "h5py" in repr(u.object)):
+            unraisable(u)
+
+    def quiet_excepthook(kind, value, tb):
+        if not (repeat(value) and tb is not None and "h5py" in tb.tb_frame.f_code.co_filename):
+            excepthook(kind, value, tb)
+    quiet_unraisable.pmps = True
+    sys.unraisablehook, sys.excepthook = quiet_unraisable, quiet_excepthook
 
 
 def read_last_frame(path):
     """The last frame of a state.h5 (serial read, every rank may call it): a dict of the
     FIELDS plus time, step, next_id (None in files written before ids were saved) and
-    case (the header's case mapping);
-    ValueError when the file or its frames are missing."""
+    case (the header's case mapping); ValueError when the file or its frames are missing,
+    or the file is damaged."""
     try:
         f = h5py.File(path, "r")
     except OSError:
         raise ValueError(f"no readable {path}") from None
-    with f:
-        groups = [f["frames"][n] for n in sorted(f["frames"])] if "frames" in f else []
-        done = [g for g in groups if _complete(g)]   # a run killed mid-frame leaves a torso
-        if not done:
-            raise ValueError(f"{path} holds no complete frame")
-        g = done[-1]
-        d = {k: g[k][...] for k in FIELDS}
-        d["time"] = float(g.attrs["time"])
-        d["step"] = int(g.attrs["step"])
-        d["next_id"] = int(g.attrs["next_id"]) if "next_id" in g.attrs else None
+    try:
+        with f:
+            return _last_frame(f, path)
+    except (KeyError, TypeError, IndexError, AttributeError, OSError, RuntimeError) as e:
+        # opens, but its groups or data do not read: damaged or not a pmps file
+        raise ValueError(f"{path} is damaged ({type(e).__name__}: {e})") from None
+
+
+def _last_frame(f, path):
+    frames = f["frames"] if "frames" in f else None
+    if frames is not None and not isinstance(frames, h5py.Group):
+        raise ValueError(f"{path} is damaged (/frames is not a group)")
+    groups = [frames[n] for n in sorted(frames)] if frames is not None else []
+    groups = [g for g in groups if isinstance(g, h5py.Group)]
+    done = [g for g in groups if _complete(g)]   # a run killed mid-frame leaves a torso
+    if not done:
+        raise ValueError(f"{path} holds no complete frame")
+    g = done[-1]
+    d = {k: g[k][...] for k in FIELDS}
+    d["time"] = float(g.attrs["time"])
+    d["step"] = int(g.attrs["step"])
+    d["next_id"] = int(g.attrs["next_id"]) if "next_id" in g.attrs else None
+    dim = int(f.attrs["dim"]) if "dim" in f.attrs else d["position"].shape[-1]
+    for k in ("position", "velocity"):
+        if d[k].ndim != 2 or d[k].shape[1] != dim:
+            raise ValueError(f"{path} is damaged (frame {g.name}: {k} has the shape "
+                             f"{d[k].shape}, not (N, {dim}))")
+        if not np.isfinite(d[k]).all():
+            raise ValueError(f"{path} is damaged (frame {g.name}: {k} is not finite)")
+    if not np.isfinite(d["time"]) or d["time"] < 0:
+        raise ValueError(f"{path} is damaged (frame {g.name}: time {d['time']})")
+    try:
         d["case"] = json.loads(f.attrs["case"]) if "case" in f.attrs else None   # as run
         d["boundaries"] = json.loads(g.attrs["boundaries"]) if "boundaries" in g.attrs else None
+    except ValueError:
+        raise ValueError(f"{path} is damaged (its case or boundaries attribute is not JSON)") from None
     return d
 
 
