@@ -99,7 +99,8 @@ class Run:
                 parts = initial_particles(case, self.dist, frame, generated)
             except ValueError as e:
                 raise RestartError(f"cannot restart from {out_dir}: {e}") from None
-            except (KeyError, TypeError, IndexError, OSError, RuntimeError) as e:  # damaged
+            except (KeyError, TypeError, IndexError, AttributeError, OSError,
+                    RuntimeError) as e:  # openable, but damaged
                 raise RestartError(f"cannot restart from {out_dir}: its state.h5 is damaged "
                                    f"({type(e).__name__}: {e})") from None
         else:

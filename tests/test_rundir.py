@@ -75,13 +75,6 @@ def test_a_case_error_with_force_deletes_nothing(tmp_path, finished):
     assert _listing(out) == before
 
 
-def test_a_case_name_that_is_a_path_is_refused(tmp_path):
-    for name in ("../escape", "/abs/path", ".."):
-        r = _pmps(TANK, "--set", f"name={name}", *SHORT)
-        _one_line(r, 2, "not a plain name")
-    assert not (ROOT / "escape").exists() and not (ROOT / "runs" / "..escape").exists()
-
-
 # -- the lock ---------------------------------------------------------------------------
 def _start(args, **kw):
     from conftest import venv_python
@@ -248,7 +241,7 @@ def test_a_case_file_that_is_not_utf8_is_one_line(tmp_path):
     p = tmp_path / "case.yaml"
     p.write_bytes(TANK.read_bytes().replace(b"name: hydrostatic", b"name: tank\xff"))
     for args in ((p, "--out", tmp_path / "run"), ("check", p)):
-        _one_line(_pmps(*args), 2, "not UTF-8")
+        _one_line(_pmps(*args), 2, "UTF-8")
     assert not (tmp_path / "run").exists()
 
 

@@ -38,10 +38,7 @@ class RunDirError(Exception):
 
 
 def default_out(name):
-    """``runs/<name>``; a name that is not a plain file name would put the run elsewhere."""
-    if not name or name in (".", "..") or any(c in name for c in "/\\\0"):
-        raise RunDirError(f"the case name {name!r} is not a plain name: it would put the run "
-                          "outside runs/ (give --out DIR, or a name of letters, digits, -_)")
+    """``runs/<name>`` (the case's name is a plain name: pmps.case checks it)."""
     return os.path.join("runs", name)
 
 
