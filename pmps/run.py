@@ -31,7 +31,6 @@ from .parallel import Distributor
 from .ppe import SolverError
 
 
-
 class Interrupted(Exception):
     """SIGINT or SIGTERM reached some rank: every rank stopped at the same step boundary."""
 

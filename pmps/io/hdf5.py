@@ -112,12 +112,12 @@ class StateFile:
         self._next += 1
         try:
             self._connectivity(total)
-            self._write(name, total, offset, n, t, step, parts, next_id)
+            self._write(name, total, offset, n, t, step, parts, next_id, boundaries)
         except (RuntimeError, OSError) as e:     # HDF5 reports a full disk as RuntimeError
             raise self._failed(e) from None
         self.frames.append((name, float(t), int(step), int(total)))
 
-    def _write(self, name, total, offset, n, t, step, parts, next_id):
+    def _write(self, name, total, offset, n, t, step, parts, next_id, boundaries):
         g = self.f["frames"].create_group(name)
         data = {"position": parts.x, "velocity": parts.u, "pressure": parts.p,
                 "kind": parts.kind.astype(np.int8), "id": parts.gid.astype(np.int64),
