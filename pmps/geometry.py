@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .boundaries import openings
+from .boundaries import openings, solids
 from .boundaries.shapes import (Polyline, check_curve, check_row, distance_to_segments,
                                 fmt, offset_polyline, outside_closed, points_along,
                                 wall_polyline)
@@ -106,6 +106,13 @@ def generate(case):
     xd = np.vstack([p for r in rows[1:] for p in r]) if lines and nrows > 1 else empty
     tw = np.concatenate(tags[0]) if lines else np.zeros(0)
     td = np.concatenate([t for r in tags[1:] for t in r]) if lines and nrows > 1 else np.zeros(0)
+    # walls that touch form one solid: a wall particle whose surface another wall covers
+    # is buried in it, a dummy where the model has dummy rows, else not made
+    cov = solids.covered(xw, tw, lines, l0)
+    if cov.any():
+        if nrows > 1:
+            xd, td = np.vstack([xw[cov], xd]), np.concatenate([tw[cov], td])
+        xw, tw = xw[~cov], tw[~cov]
     xs = np.vstack([xf, xw, xd])
     kind = np.concatenate([np.full(len(xf), FLUID), np.full(len(xw), WALL),
                            np.full(len(xd), DUMMY)]).astype(np.int8)

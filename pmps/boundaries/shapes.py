@@ -66,6 +66,20 @@ class Polyline:
         out = outside_closed(x, self)
         return out if self.fluid_inside else ~out
 
+    def in_solid(self, x):
+        """True for the points (N, 2) inside the wall's solid: a closed line's dry side; an
+        open line's dry side at its nearest segment, except where the nearest point is one
+        of its free ends (beyond an end the side is undefined: not solid)."""
+        if self.closed:
+            return self.dry_closed(x)
+        a, b = self.segments()
+        _, seg = distance_to_segments(x, a, b)
+        t = b[seg] - a[seg]
+        s = np.einsum("ij,ij->i", x - a[seg], t) / np.einsum("ij,ij->i", t, t)
+        end = ((seg == 0) & (s <= 1e-9)) | ((seg == len(a) - 1) & (s >= 1 - 1e-9))
+        side = np.einsum("ij,ij->i", x - a[seg], self.outward_normals()[seg])
+        return (side > 0) & ~end
+
 
 def _rectangle(w) -> Polyline:
     (x0, y0), (x1, y1) = w.lower, w.upper
