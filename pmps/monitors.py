@@ -8,6 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from .boundaries.shapes import wall_polyline
+from .boundaries.solids import surface_shares
+from .particles import is_wall_row
+
 
 def monitor_values(case, parts, n_star, n0, dist, surface=None, counts=None):
     """Values of the case's monitors for the owned particles (collective).  ``n_star``:
@@ -98,5 +102,51 @@ def running_count(case, m, parts, dist, counts):
     return float(counts.get((m.type, m.of), 0))
 
 
+def force(case, m, parts, dist, counts):
+    """The load of the fluid on wall m.wall: sum over its wall particles of P A (A: the
+    stretch of surface each stands for along the normal into the solid,
+    :func:`pmps.boundaries.solids.surface_shares`), the component along m.axis [N/m], or
+    with m.moment its moment about that point [N m/m] (collective)."""
+    gid, A, B = _shares(case, m, parts, dist)
+    own = is_wall_row(parts.kind) & (parts.wall == m.wall)
+    k = np.searchsorted(gid, parts.gid[own])
+    p = parts.p[own]
+    if m.moment is None:
+        v = float(p @ A[k, m.axis])
+    else:
+        cx, cy = m.moment
+        v = float(p @ (B[k] - (cx * A[k, 1] - cy * A[k, 0])))
+    return dist.sum(v)
+
+
+# per monitor name: the case, and the sorted wall-particle global ids with their surface
+# shares (wall particles are never created, removed or moved: one table serves every step)
+_SHARES = {}
+
+
+def _shares(case, m, parts, dist):
+    """The wall particles' surface shares for monitor m (gid sorted, A, B) over all ranks,
+    computed on rank 0 on the first call for a case and broadcast (collective)."""
+    have = _SHARES.get(m.name)
+    if have is not None and have[0] is case:
+        return have[1]
+    rows = is_wall_row(parts.kind)
+    mine = (parts.x[rows], parts.gid[rows], parts.wall[rows])
+    got = dist.gather(mine)
+    table = None
+    if got is not None:
+        x = np.concatenate([g[0] for g in got]).reshape(-1, case.dim)
+        gid = np.concatenate([g[1] for g in got])
+        wall = np.concatenate([g[2] for g in got])
+        order = np.argsort(gid)
+        x, gid, wall = x[order], gid[order], wall[order]
+        lines = [wall_polyline(w) for w in case.walls]
+        A, B = surface_shares(lines, case.l0, x, wall, m.box)
+        table = (gid, A, B)
+    table = dist.bcast(table)
+    _SHARES[m.name] = (case, table)
+    return table
+
+
 GAUGES = {"elevation": elevation, "flux": flux, "created": running_count,
-          "removed": running_count}
+          "removed": running_count, "force": force}

@@ -321,10 +321,17 @@ def _gauge(c, i, m, dim):
     path = f"monitors[{i}]"
     if m["gap"] is None:
         m["gap"] = 2.0 if m["type"] == "elevation" else 0.0
-    need = {"elevation": "at", "flux": "line", "created": "of", "removed": "of"}.get(m["type"])
-    for k in ("at", "line", "of"):
+    need = {"elevation": "at", "flux": "line", "created": "of", "removed": "of",
+            "force": "wall"}.get(m["type"])
+    for k in ("at", "line", "of", "wall"):
         if m[k] is not None and k != need:
             raise CaseError(f"{path}.{k}: not used by type {m['type']}")
+    for k in ("moment", "box"):
+        if m[k] is not None and m["type"] != "force":
+            raise CaseError(f"{path}.{k}: not used by type {m['type']}")
+    if m["box"] is not None and (len(m["box"]) != 2 or
+                                 any(lo >= hi for lo, hi in zip(*m["box"]))):
+        raise CaseError(f"{path}.box: expected two points, the lower and upper corners")
     if need is None:
         return
     if dim != 2:
@@ -333,6 +340,9 @@ def _gauge(c, i, m, dim):
         raise CaseError(f"{path}.{need}: missing (required for type {m['type']})")
     if need == "line" and (len(m["line"]) != 2 or math.dist(*m["line"]) == 0.0):
         raise CaseError(f"{path}.line: expected two distinct points")
+    if need == "wall" and m["wall"] >= len(c["walls"]):
+        raise CaseError(f"{path}.wall: expected the index of a wall (below "
+                        f"{len(c['walls'])}), got {m['wall']}")
     if need == "of":
         names = [b["name"] for b in c["inlets" if m["type"] == "created" else "outlets"]]
         if m["type"] == "removed":

@@ -278,7 +278,7 @@ class Monitor:
     """Quantities written to probes.csv beside the probes, every probe row."""
     name: str = key("name", REQUIRED, "Column header in probes.csv.")
     type: str = key(choice("extent", "density", "kinetic_energy", "elevation", "flux",
-                           "created", "removed"), REQUIRED,
+                           "created", "removed", "force"), REQUIRED,
                     "extent: the largest coordinate along `axis` of the fluid particles that "
                     "lie within `band` l0 of `band_from` along `band_axis`, minus `origin` "
                     "[m] (a surge front, a residual column height); density: the mean n*/n0 "
@@ -291,8 +291,13 @@ class Monitor:
                     "metre of width through `line`, l0^2 sum u.n / (2 band l0) over the "
                     "fluid and inflow particles within `band` l0 of the line [m^2/s]; "
                     "created, removed: the running count of particles an inlet created or an "
-                    "outlet removed (`of`; removed of `domain`: those that left the domain).")
-    axis: int = key("int0+", 0, "extent: the axis measured along.")
+                    "outlet removed (`of`; removed of `domain`: those that left the domain); "
+                    "force (2D): the load the fluid puts on the wall `wall`, the sum over its "
+                    "wall particles of P times the stretch of surface each stands for along "
+                    "the surface's normal into the solid: the component along `axis` [N per "
+                    "metre], or with `moment` the moment about that point, counter-clockwise "
+                    "positive [N m per metre].")
+    axis: int = key("int0+", 0, "extent: the axis measured along; force: the force component.")
     band_axis: int = key("int0+", None, "extent: the axis of the band (default: the last axis "
                          "if `axis` is 0, else axis 0).")
     band_from: float = key("float", 0.0, "extent: where the band starts along band_axis (a "
@@ -315,6 +320,13 @@ class Monitor:
                              "flows).", "m")
     of: str | None = key("str", None, "created: the inlet's name; removed: the outlet's name, "
                          "or domain.")
+    wall: int | None = key("int0+", None, "force: the index of the wall in `walls` (0 = the "
+                           "first).")
+    moment: tuple | None = key("vector", None, "force: report the moment about this point "
+                               "instead of a force component.", "m")
+    box: tuple | None = key("points", None, "force: only the wall's surface inside this box "
+                            "(its lower and upper corners) counts, e.g. one side of a tank.",
+                            "m")
     reference: str | None = key("str", None, "Reference data to plot against: a file of "
                                 "pmps/data (e.g. martin_moyce_1952_front_n2_2_table2.csv), or "
                                 "a CSV of your own, its path relative to the case file (only "
