@@ -39,9 +39,11 @@ def fluid_distance(x, kind):
     return cKDTree(x[kind == FLUID]).query(x[w])[0], x[w]
 
 
-@pytest.mark.parametrize("preset", ["improved", "original"])
-def test_no_wall_particle_is_buried_where_the_block_stands(preset):
-    x, kind, wall = gen(block_tank(f"scheme.preset={preset}"))
+@pytest.mark.parametrize("preset, open_top", [("improved", True), ("original", True),
+                                              ("improved", False)])
+def test_no_wall_particle_is_buried_where_the_block_stands(preset, open_top):
+    """On an open tank's floor (an open wall) or a closed box's (a closed container)."""
+    x, kind, wall = gen(block_tank(f"scheme.preset={preset}", f"walls.0.open_top={open_top}"))
     d, w = fluid_distance(x, kind)
     assert d.max() <= np.sqrt(2) * L0 * (1 + 1e-9), w[np.argmax(d)]
     w = x[kind == WALL]
