@@ -13,7 +13,9 @@ none) and read 2.6-2.8 % low: that part of the issue's target is not met (the st
 xfail below says so until it is).  The force monitors against hydrostatics, their means
 over t in [0.5, 2] s: the left wall rho g H^2 / 2 and its moment rho g H^3 / 6 about its
 foot within 1 %, the block's downward load rho g (H - 0.1) 0.1 within 2 % and no net
-sideways load (under 1 % of it)."""
+sideways load (under 1 % of it); no fluid particle behind a wall row at any step."""
+import json
+
 import numpy as np
 import pytest
 
@@ -54,7 +56,9 @@ def block_run(comm, tmp_path_factory):
         rel = p / (RHO_G * (level - x[:, 1])) - 1.0
         pr = read_probes(out)
         m = pr["time"] >= 0.5 - 1e-9
+        summary = json.loads(open(out + "/summary.json").read())
         res = dict(time=frame["time"], level=level, count=int(w.sum()),
+                   penetration=summary["wall_penetration"]["max_count"],
                    corners=int((w & corner).sum()),
                    loads={k: float(pr[k][m].mean()) for k in
                           ("left_Fx", "left_M0", "block_Fx", "block_Fy")})
@@ -76,6 +80,7 @@ def test_block_and_floor_wall_particles_read_hydrostatic(block_run):
     assert r["corners"] == 4, r
     assert r["surface"]["zero"] == 0 and r["corner"]["zero"] == 0, r
     assert r["surface"]["worst"] < 0.02, r
+    assert r["penetration"] == 0, r
 
 
 @pytest.mark.xfail(strict=True, reason="issue 16: the concave corners' wall particles read "
