@@ -50,6 +50,9 @@ SETTINGS = {
         courant_l0=(0.016, 0.008, 0.004), courants=(0.2, 0.4, 0.6, 0.8), courant_end=1.0,
         jitters=(0.1, 0.2), seeds=(0, 1), jitter_end=2.0, shape_end=2.0,
         timeout=14400),
+    "spillway": dict(
+        sections=("spillway",), spillway_l0=(0.005, 0.0025), spillway_end=5.0,
+        timeout=14400),
 }
 
 # The lengths the issue asks for, where a preset was cut to fit its time budget.

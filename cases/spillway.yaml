@@ -16,13 +16,16 @@
 # [m^2/s per metre of width]; created / removed, the inlet's and the outlet's particles.
 name: spillway
 domain:
-  lower: [-0.56, -0.01]
-  upper: [0.3, 0.36]
+  lower: [-0.58, -0.03]      # room for the original preset's dummy rows too
+  upper: [0.3, 0.4]
 particles:
   l0: 0.005
 fluid:
-  - lower: [-0.5, 0.0]       # the reservoir, level at 0.2508 m (Hd over the crest); the
-    upper: [0.0, 0.2508]     # weir cuts it
+  # the reservoir, level at 0.2508 m (Hd over the crest), the weir cutting it; its x
+  # extent a whole number of l0 from the face (97 at 5 mm, 194 at 2.5 mm), so the lattice
+  # stands l0/2 off the face as off the floor
+  - lower: [-0.499326, 0.0]
+    upper: [0.0, 0.2508]
     fit_walls: true
 walls:
   - type: path               # the bed under the inflow rows, the weir's face, the crest
@@ -32,7 +35,7 @@ walls:
       - wes_crest: {apex: [0.0, 0.2], design_head: 0.0508, chute_angle: 60, chute_to: 0.05}
 inlets:
   - name: in
-    points: [[-0.5, 0.2508], [-0.5, 0.0]]      # flowing in +x
+    points: [[-0.499326, 0.2508], [-0.499326, 0.0]]   # flowing in +x
     velocity: 0.1025
 outlets:
   - name: out                # below the chute's end (x = 0.1354 m, y = 0.05 m)

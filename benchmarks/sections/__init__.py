@@ -2,11 +2,12 @@
 from .headline import sec_headline
 from .scaling import sec_phases, sec_scaling
 from .solver import sec_solver
+from .spillway import sec_spillway
 from .stress import sec_stress
 from .studies import sec_dam, sec_hydro, sec_variants
 
 SECTIONS = {"headline": sec_headline, "hydro": sec_hydro, "dam": sec_dam,
             "variants": sec_variants, "solver": sec_solver, "scaling": sec_scaling,
-            "stress": sec_stress}
+            "stress": sec_stress, "spillway": sec_spillway}
 
 __all__ = ["SECTIONS", "sec_phases"]
