@@ -146,14 +146,41 @@ def water_level(frame, l0):
     return float(np.median(x[order[last], -1])) + 0.5 * l0
 
 
+def wall_hydrostatic_mean(frames, l0, rho=1000.0, g=9.81, min_depth=0.0):
+    """wall_hydrostatic of the frames' mean: each wall particle's pressure averaged over
+    ``frames`` (walls do not move: matched by id) against rho g times its mean depth;
+    also ``worst_frame``, the largest per-frame ``worst``."""
+    from .particles import WALL, is_wall_row
+    ids = None
+    p_sum, level_sum = None, 0.0
+    for f in frames:
+        w = is_wall_row(f["kind"])
+        order = np.argsort(f["id"][w])
+        p = f["pressure"][w][order]
+        if ids is None:
+            ids, x = f["id"][w][order], f["position"][w][order]
+            p_sum = np.zeros(len(ids))
+        p_sum += p
+        level_sum += water_level(f, l0)
+    mean = {"position": x, "pressure": p_sum / len(frames),
+            "kind": np.full(len(ids), WALL, np.int8)}
+    level = level_sum / len(frames)
+    out = _wall_figures(mean, level, l0, rho, g, min_depth)
+    out["worst_frame"] = max(wall_hydrostatic(f, l0, rho, g, min_depth)["worst"] for f in frames)
+    return out
+
+
 def wall_hydrostatic(frame, l0, rho=1000.0, g=9.81, min_depth=0.0):
     """Wall particles of still water against rho g (depth), depth = water_level - y: a
     dict with ``level`` [m], ``count`` (wall particles deeper than ``min_depth``),
     ``worst`` (the largest |P / rho g depth - 1| among them), ``worst_at`` (its position),
     ``worst_depth`` [m] and ``max_dev`` (the largest |P - rho g depth| / rho g H, H the
     deepest wall particle's depth)."""
+    return _wall_figures(frame, water_level(frame, l0), l0, rho, g, min_depth)
+
+
+def _wall_figures(frame, level, l0, rho, g, min_depth):
     from .particles import is_wall_row
-    level = water_level(frame, l0)
     x, p = frame["position"], frame["pressure"]
     w = is_wall_row(frame["kind"]) & (level - x[:, -1] > min_depth)
     depth = level - x[w, -1]
@@ -190,6 +217,27 @@ def mass_balance(run_dir, window, l0, q_in="q_in", q_out="q_out", created="creat
             "q_removed": (pr[removed][i1] - pr[removed][i0]) * l0 ** 2 / span,
             "volume_start": v0, "volume_end": v1,
             "volume_drift": (v1 - v0) / max(f1["time"] - f0["time"], 1e-300)}
+
+
+def steady_balance(run_dir, l0, q_inlet, length=1.0, tol=0.02, step=0.1, **columns):
+    """The first window [t, t + length] (t on a ``step`` grid) over which an open flow
+    balances: the outflow gauge's mean within ``tol`` of the inflow gauge's, the
+    particles the outlet removed (times l0^2, per second) within ``tol`` of the inlet's
+    discharge ``q_inlet`` [m^2/s] (the created count moves in whole rows: it is reported,
+    not tested), and the water's volume changing by less than ``tol`` q_inlet per second
+    (the frames nearest the window's ends).  Returns (t, mass_balance of that window) or (None, the last window's)
+    when no window balances; ``columns`` name the gauges as mass_balance takes them."""
+    end = read_probes(run_dir)["time"][-1]
+    t, last = 0.0, None
+    while t + length <= end + 1e-9:
+        mb = mass_balance(run_dir, (t, t + length), l0, **columns)
+        last = mb
+        if (abs(mb["q_out"] / mb["q_in"] - 1) < tol
+                and abs(mb["q_removed"] / q_inlet - 1) < tol
+                and abs(mb["volume_drift"]) < tol * q_inlet):
+            return t, mb
+        t = round(t + step, 9)
+    return None, last
 
 
 # ---------------------------------------------------------------------------
