@@ -54,29 +54,10 @@ def laplacian_vector(x, f, indptr, indices, nrows, rows, re, kernel, coef):
     """<lap f>_i = coef sum_j (f_j - f_i) w_ij  (eq. 5, coef = 2d/(lambda n0_lap)); f is (N, m)
     with m <= 3 (the viscous term's velocity).  Computed for rows with ``rows[i]`` (the
     fluid); zero elsewhere."""
-    m = f.shape[1]
-    if m > 3:
+    if f.shape[1] > 3:
         raise ValueError("laplacian_vector: at most 3 components")
-    out = np.zeros((nrows, m))
-    for i in range(nrows):
-        if not rows[i]:
-            continue
-        # the components summed in scalars (summing into out[i] costs a third more)
-        s0 = s1 = s2 = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            w = weight(np.sqrt(dist2(x, i, j)), re, kernel)   # 0 beyond re: no branch
-            s0 += w * (f[j, 0] - f[i, 0])
-            if m > 1:
-                s1 += w * (f[j, 1] - f[i, 1])
-            if m > 2:
-                s2 += w * (f[j, 2] - f[i, 2])
-        out[i, 0] = coef * s0
-        if m > 1:
-            out[i, 1] = coef * s1
-        if m > 2:
-            out[i, 2] = coef * s2
-    return out
+    return laplacian_no_slip(x, f, indptr, indices, nrows, rows, re, kernel, coef,
+                             np.zeros(0, np.int64), np.zeros((0, 1)), 1.0)
 
 
 @numba.njit(cache=True)
@@ -88,17 +69,20 @@ def laplacian_no_slip(x, f, indptr, indices, nrows, rows, re, kernel, coef, soli
     row's distance in front of it, so f_j acts as the fluid's velocity mirrored through
     the surface (no slip at the surface, not at the wall row).  ``solid[j]``: the wall
     entry of j (-1: not solid); ``depth`` (N, 1 + n_walls): column 0 a solid's own depth,
-    column 1 + k a row's distance in front of wall k."""
+    column 1 + k a row's distance in front of wall k.  An empty ``solid``: no mirroring
+    (:func:`laplacian_vector`)."""
     m = f.shape[1]
+    mirror = solid.shape[0] > 0
     out = np.zeros((nrows, m))
     for i in range(nrows):
         if not rows[i]:
             continue
+        # the components summed in scalars (summing into out[i] costs a third more)
         s0 = s1 = s2 = 0.0
         for q in range(indptr[i], indptr[i + 1]):
             j = indices[q]
-            w = weight(np.sqrt(dist2(x, i, j)), re, kernel)
-            k = solid[j]
+            w = weight(np.sqrt(dist2(x, i, j)), re, kernel)   # 0 beyond re
+            k = solid[j] if mirror else -1
             if k >= 0 and w > 0.0:
                 di = depth[i, 1 + k]
                 beta = beta_max

@@ -46,6 +46,18 @@ def _domain(c):
                         f"of domain), got {list(domain['periodic'])}")
 
 
+def _type_keys(path, entry, table):
+    """An entry whose ``type`` picks its shape keys (``table``: type -> the keys it
+    needs): those given, every other type's left out."""
+    need = table[entry["type"]]
+    for k in need:
+        if entry[k] is None:
+            raise CaseError(f"{path}.{k}: missing (required for type {entry['type']})")
+    for k in sorted({k for keys in table.values() for k in keys} - set(need)):
+        if entry[k] is not None:
+            raise CaseError(f"{path}.{k}: not used by type {entry['type']}")
+
+
 # fluid[k].type -> the keys it needs; the other shape keys must be left out
 FLUID_KEYS = {"box": ("lower", "upper"), "polygon": ("points",), "ellipse": ("centre", "radii")}
 
@@ -54,16 +66,9 @@ FLUID_KEYS = {"box": ("lower", "upper"), "polygon": ("points",), "ellipse": ("ce
 def _fluid(c):
     if not c["fluid"]:
         raise CaseError("fluid: expected at least one region of fluid")
-    shape_keys = sorted({k for keys in FLUID_KEYS.values() for k in keys})
     for i, b in enumerate(c["fluid"]):
         path = f"fluid[{i}]"
-        need = FLUID_KEYS[b["type"]]
-        for k in need:
-            if b[k] is None:
-                raise CaseError(f"{path}.{k}: missing (required for type {b['type']})")
-        for k in shape_keys:
-            if k not in need and b[k] is not None:
-                raise CaseError(f"{path}.{k}: not used by type {b['type']}")
+        _type_keys(path, b, FLUID_KEYS)
         if b["type"] == "box" and not all(u > l for l, u in zip(b["lower"], b["upper"])):
             raise CaseError(f"{path}.upper: expected every component above {path}.lower")
         if b["type"] == "polygon" and len(b["points"]) < 3:
@@ -100,18 +105,11 @@ WALL_KEYS = {"rectangle": ("lower", "upper"), "polyline": ("points",),
 @rule("walls")
 def _walls(c):
     dim = dimension(c)
-    geometry_keys = sorted({k for keys in WALL_KEYS.values() for k in keys})
     for i, w in enumerate(c["walls"]):
         path = f"walls[{i}]"
         if dim != 2:
             raise CaseError(f"{path}: walls are two-dimensional for now (domain has {dim} axes)")
-        need = WALL_KEYS[w["type"]]
-        for k in need:
-            if w[k] is None:
-                raise CaseError(f"{path}.{k}: missing (required for type {w['type']})")
-        for k in geometry_keys:
-            if k not in need and w[k] is not None:
-                raise CaseError(f"{path}.{k}: not used by type {w['type']}")
+        _type_keys(path, w, WALL_KEYS)
         if w["type"] == "rectangle":
             if not all(u > l for l, u in zip(w["lower"], w["upper"])):
                 raise CaseError(f"{path}.upper: expected every component above {path}.lower")
