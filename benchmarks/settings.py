@@ -27,7 +27,7 @@ PEERS = {"wall": (12.0, 17.0), "front": (0.22, 0.31)}
 # are the headline runs.  benchmarks/README.md records the measured durations.
 SETTINGS = {
     "quick": dict(
-        sections=("headline", "hydro", "dam", "variants", "solver", "scaling", "verification"),
+        sections=("headline", "hydro", "dam", "variants", "solver", "scaling", "verification", "walls"),
         headline_end=0.38, headline_repeats=3, headline_seeds=(0, 1, 2),
         hydro_l0=(0.02, 0.01, 0.005), hydro_end=0.8, hydro_window=(0.4, 0.8),
         dam_l0=(0.016, 0.008, 0.004), dam_end=0.38,
@@ -38,7 +38,7 @@ SETTINGS = {
         verify_startup_end=0.225, verify_tg_l0=(0.05, 0.04, 0.02), verify_tg_end=1.27,
         timeout=1800),
     "full": dict(
-        sections=("headline", "hydro", "dam", "variants", "solver", "scaling", "verification"),
+        sections=("headline", "hydro", "dam", "variants", "solver", "scaling", "verification", "walls"),
         headline_end=0.38, headline_repeats=3, headline_seeds=(0, 1, 2),
         hydro_l0=(0.02, 0.01, 0.005, 0.0025), hydro_end=2.0, hydro_window=(0.5, 2.0),
         dam_l0=(0.016, 0.008, 0.004, 0.002), dam_end=1.0,
@@ -55,7 +55,7 @@ SETTINGS = {
         jitters=(0.1, 0.2), seeds=(0, 1), jitter_end=2.0, shape_end=2.0,
         timeout=14400),
     "spillway": dict(
-        sections=("spillway",), spillway_l0=(0.005, 0.0025), spillway_end=5.0,
+        sections=("walls", "spillway"), spillway_l0=(0.005, 0.0025), spillway_end=5.0,
         timeout=14400),
 }
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .shapes import distance_to_segments, offset_polyline, wall_polyline
+from .segment_grid import SegmentGrid
+from .shapes import offset_polyline, wall_polyline
 
 
 class WallLines:
@@ -12,21 +13,21 @@ class WallLines:
 
     def __init__(self, case):
         self.lines = [offset_polyline(wall_polyline(w), 0.5 * case.l0) for w in case.walls]
+        self.grids = [SegmentGrid(*line.segments(), 2.0 * case.l0, case.domain.lower,
+                                  case.domain.upper) for line in self.lines]
 
     def behind(self, x):
         """Mask of points (N, 2) on or behind any wall's particle line (dry side)."""
         bad = np.zeros(len(x), dtype=bool)
         if len(x) == 0:
             return bad
-        for line in self.lines:
+        for line, grid in zip(self.lines, self.grids):
+            d, seg = grid.nearest(x)
             if line.closed:
                 bad |= line.dry_closed(x)
-                a, b = line.segments()
-                d, _ = distance_to_segments(x, a, b)
                 bad |= d < 1e-12
             else:
-                a, b = line.segments()
-                d, seg = distance_to_segments(x, a, b)
+                a = grid.a
                 side = np.einsum("ij,ij->i", x - a[seg], line.outward_normals()[seg])
                 bad |= (side >= 0) & (d < 1e3)
         return bad

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..case import CaseError
 from . import curves
+from .segment_grid import point_segment_distance
 
 # a vertex where the wall turns by more than this is a corner: the rows keep a particle on
 # it; gentler turns (the samples of a curve) are passed through by arc length
@@ -323,19 +324,14 @@ def distance_to_segments(x: np.ndarray, a: np.ndarray, b: np.ndarray):
 
 @numba.njit(cache=True)
 def _distance_to_segments(x, a, b):
-    # one pass over the points, 2D coordinates spelled out (the wall check runs every step)
+    # one pass over the points, 2D coordinates spelled out; the arithmetic is the segment
+    # grid's, so the per-step queries there agree with this one bit for bit
     n = x.shape[0]
     best = np.full(n, np.inf)
     arg = np.zeros(n, dtype=np.int64)
     for k in range(a.shape[0]):
-        ax, ay = a[k, 0], a[k, 1]
-        tx, ty = b[k, 0] - ax, b[k, 1] - ay
-        tt = tx * tx + ty * ty
         for i in range(n):
-            px, py = x[i, 0] - ax, x[i, 1] - ay
-            s = min(max((px * tx + py * ty) / tt, 0.0), 1.0)
-            ex, ey = px - s * tx, py - s * ty
-            d = np.sqrt(ex * ex + ey * ey)
+            d = point_segment_distance(x[i, 0], x[i, 1], a[k, 0], a[k, 1], b[k, 0], b[k, 1])
             if d < best[i]:
                 best[i] = d
                 arg[i] = k
