@@ -62,6 +62,37 @@ def hydrostatic_figures(run_dir, depth, probe="A", window=(0.5, 2.0), rho=1000.0
     }
 
 
+def fluid_motion(run_dir, l0, rho=1000.0, cell=None):
+    """The fluid's motion in every frame of a run, for still-water checks: a dict of arrays
+    ``time``, ``kinetic_energy`` (sum of rho l0^d |u|^2 / 2 [J, per metre in 2D]),
+    ``rms_speed`` and ``max_speed`` [m/s]; with ``cell`` [m] also ``jitter``, the RMS speed
+    left after subtracting each square cell's mean velocity (particle-scale motion), and
+    ``coherent``, the RMS of those cell means."""
+    frames = read_frames(os.path.join(run_dir, "state.h5"))
+    out = {k: [] for k in ("time", "kinetic_energy", "rms_speed", "max_speed", "jitter",
+                           "coherent")}
+    for f in frames:
+        fl = is_fluid(f["kind"])
+        u, x = f["velocity"][fl], f["position"][fl]
+        s2 = (u ** 2).sum(axis=1)
+        out["time"].append(f["time"])
+        out["kinetic_energy"].append(0.5 * rho * l0 ** x.shape[1] * s2.sum())
+        out["rms_speed"].append(np.sqrt(s2.mean()) if len(s2) else 0.0)
+        out["max_speed"].append(np.sqrt(s2.max()) if len(s2) else 0.0)
+        if cell is not None and len(s2):
+            _, key = np.unique(np.floor(x / cell).astype(np.int64), axis=0,
+                               return_inverse=True)
+            key = key.ravel()
+            counts = np.bincount(key)
+            mean = np.stack([np.bincount(key, u[:, a]) / counts for a in range(u.shape[1])],
+                            axis=1)[key]
+            out["jitter"].append(np.sqrt(((u - mean) ** 2).sum(axis=1).mean()))
+            out["coherent"].append(np.sqrt((mean ** 2).sum(axis=1).mean()))
+    if cell is None:
+        del out["jitter"], out["coherent"]
+    return {k: np.asarray(v, dtype=float) for k, v in out.items()}
+
+
 def monitor_reference_error(run_dir, case_dict, name, z_max=None, g=9.81):
     """RMS error of a monitor against the reference data its case names (dimensionless).
 
