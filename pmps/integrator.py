@@ -9,6 +9,8 @@ pass unless the safeguard is on, no n^t unless the source needs it.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .boundaries import hooks as boundaries
@@ -27,13 +29,19 @@ class Unstable(RuntimeError):
     """The run is blowing up (time step below dt_min, speed above max_speed)."""
 
 
+# the steps before an output time are made equal once it is this many steps away
+EVEN_STEPS = 10
+
+
 def step_towards(t, dt, targets, tol):
     """(step, landing time or None) from t with the time step dt, given the times not to
-    step past (the next frame, probe row, the end).  A step that would pass the nearest
-    lands on it; when a full step would leave less than dt/2 before it, the stretch is cut
-    in halves (a very short step makes the source's relaxation term explode).  A target
-    within dt/2 after the nearest one is aimed at instead (the nearer output is then
-    written there).  Within tol of a target counts as on it: dt itself is kept."""
+    step past (the next frame, probe row, the end).  Within EVEN_STEPS steps of the
+    nearest target the stretch to it is cut into equal steps (n of r/n, r the stretch, n
+    the fewest that keep each within dt), so no step is much shorter than its neighbours
+    (a short step's source terms jump: docs/schemes.md, "Steps that land"); the last one
+    lands on it.  A target within dt/2 after the nearest one is aimed at instead (the
+    nearer output is then written there).  Within tol of a target, or of a whole number of
+    steps dt from it, dt itself is kept."""
     ahead = [T for T in targets if T > t + tol]
     if not ahead:
         return dt, None
@@ -42,9 +50,10 @@ def step_towards(t, dt, targets, tol):
     r = aim - t
     if r < dt - tol:
         return r, aim
-    if r <= dt + tol or r >= 1.5 * dt:
+    whole = round(r / dt)
+    if abs(r - whole * dt) <= tol * whole or r > EVEN_STEPS * dt:
         return dt, None
-    return 0.5 * r, None
+    return r / math.ceil(r / dt), None
 
 
 class Stepper:
@@ -124,9 +133,11 @@ class Stepper:
         ``until``: times not to step past (output times, the end): the step is shortened
         to land on the nearest one (step_towards)."""
         self._landing = None
+        nominal = self.dt
         if until:
             self.dt, self._landing = step_towards(self.t, self.dt, until, self.t_tol)
         st = self._local_state()                       # slabs, halo, ghosts, lists at x^t
+        st.dt_nominal = nominal
         with self.timers.phase("operators"):
             if "n_start" in self.needs:
                 st.n_start = st.number_density()       # n^t

@@ -84,3 +84,23 @@ def test_nested_phases_are_charged_once(monkeypatch):
         with t.phase("inner"):
             pass
     assert dict(t.total) == {"outer": 3.0, "inner": 3.0}
+
+
+def test_the_pull_does_not_jump_on_a_step_shortened_to_land(comm):
+    """step+relax: the gamma (n^t - n0) part of b is scaled by the step the limits chose,
+    so a step cut to half of it (landing on an output time) gets the same pull pressure;
+    the alpha part keeps this step's 1/dt^2."""
+    st = stepper(comm, 2, preset="improved")
+    s = st.state
+    assert np.abs(s.n_start - st.c.n0).max() > 0          # a pull to measure
+    s.n_star = s.n_start.copy()                           # alpha part off: the pull alone
+    full = st.source(s)
+    s.dt = 0.5 * s.dt_nominal
+    half = st.source(s)
+    assert np.abs(full).max() > 0
+    np.testing.assert_allclose(half, full, rtol=1e-12, atol=0)
+    s.n_star = s.n_start + 1e-3                           # the alpha part: 4x at half the step
+    s.dt = s.dt_nominal
+    a_full = st.source(s) - full
+    s.dt = 0.5 * s.dt_nominal
+    np.testing.assert_allclose(st.source(s) - half, 4 * a_full, rtol=1e-9, atol=1e-9)

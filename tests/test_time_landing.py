@@ -12,7 +12,7 @@ import pytest
 
 from helpers import small_tank
 from pmps.case import from_dict
-from pmps.integrator import step_towards
+from pmps.integrator import EVEN_STEPS, step_towards
 from pmps.io.hdf5 import read_frames
 from pmps.run import Run
 
@@ -21,9 +21,13 @@ TOL = 1e-9
 
 def test_a_step_that_would_pass_the_target_lands_on_it():
     assert step_towards(0.009, 0.003, (0.01,), TOL) == (pytest.approx(0.001), 0.01)
-    # short of the target, or on it within the tolerance: dt itself, untouched
-    assert step_towards(0.0, 0.003, (0.01,), TOL) == (0.003, None)
+    # far short of the target, a whole number of steps from it, or on it within the
+    # tolerance: dt itself, untouched
+    assert step_towards(0.0, 0.003, (0.1,), TOL) == (0.003, None)
+    assert step_towards(0.0, 0.001, (0.01,), TOL) == (0.001, None)
     assert step_towards(0.007 + 1e-17, 0.003, (0.01,), TOL) == (0.003, None)
+    # within EVEN_STEPS steps: the stretch in equal steps (4 of 2.5 ms, not 3 ms and 1 ms)
+    assert step_towards(0.0, 0.003, (0.01,), TOL) == (pytest.approx(0.0025), None)
     # a full step would leave a sliver (< dt/2): two halves instead
     step, land = step_towards(0.0, 0.003, (0.004,), TOL)
     assert step == pytest.approx(0.002) and land is None
@@ -33,6 +37,24 @@ def test_a_step_that_would_pass_the_target_lands_on_it():
     assert step_towards(0.0, 0.003, (0.002, 0.0025), TOL) == (0.0025, 0.0025)
     # targets behind (or at) t are done
     assert step_towards(0.01, 0.003, (0.01,), TOL) == (0.003, None)
+
+
+def test_the_steps_before_a_target_are_equal_and_close_to_dt():
+    dt, target = 0.003, 0.1
+    for t0 in np.linspace(0.0, 0.099, 37):
+        t, steps = t0, []
+        while t < target - TOL:                 # within TOL of it counts as on it
+            step, land = step_towards(t, dt, (target,), TOL)
+            steps.append(step)
+            t = land if land is not None else t + step
+        assert t == pytest.approx(target, abs=TOL) and max(steps) <= dt
+        cut = [s for s in steps if s != dt]
+        assert len(cut) <= EVEN_STEPS and np.ptp(cut or [0.0]) < 1e-15
+        # approached from afar, no step is under (1 - 1/EVEN_STEPS) dt; a stretch r0 that
+        # starts nearer gets steps of at least r0 / (r0/dt + 1)
+        r0 = target - t0
+        least = (1 - 1 / EVEN_STEPS) * dt if r0 > EVEN_STEPS * dt else r0 / (r0 / dt + 1)
+        assert min(steps) >= least - 1e-15
 
 
 def _run(tmp_path, name, **keys):
