@@ -124,16 +124,56 @@ def floor_pressure_ratio(run_dir, probe, x, l0, window, floor=0.0, rho=1000.0, g
     return p / (rho * g * depth), p, depth
 
 
+def running_mean(t, v, window):
+    """The mean of the samples v within ``window``/2 seconds of each time t (centred; the
+    samples, not the time, are averaged, so uneven steps count as samples)."""
+    t, v = np.asarray(t, float), np.asarray(v, float)
+    c = np.concatenate([[0.0], np.cumsum(v)])
+    lo = np.searchsorted(t, t - window / 2)
+    hi = np.searchsorted(t, t + window / 2, side="right")
+    return (c[hi] - c[lo]) / np.maximum(hi - lo, 1)
+
+
 def high_pass_rms(t, v, window):
     """RMS of v minus its running mean over ``window`` seconds (pressure noise of a probe)."""
     t, v = np.asarray(t), np.asarray(v)
     if len(t) < 3:
         return float("nan")
-    c = np.concatenate([[0.0], np.cumsum(v)])
-    lo = np.searchsorted(t, t - window / 2)
-    hi = np.searchsorted(t, t + window / 2, side="right")
-    mean = (c[hi] - c[lo]) / np.maximum(hi - lo, 1)
-    return float(np.sqrt(np.mean((v - mean) ** 2)))
+    return float(np.sqrt(np.mean((v - running_mean(t, v, window)) ** 2)))
+
+
+def impact_figures(t, v, impact, plateau=None, smooth=0.005):
+    """Figures of one history v(t) (a wall probe's pressure, a wall force) over an impact:
+    ``impact`` = (t0, t1), the window of the impact [s]; ``plateau`` = (t2, t3), a window
+    where it holds a level (the run-up), or None.  Returns a dict:
+
+    - peak, t_peak: the sample of largest magnitude in the impact window (its sign kept);
+    - jump: the largest step-to-step change |v[k+1] - v[k]| within the window over |peak|
+      (a spike of one sample scores about 1, a resolved rise well below);
+    - peak_smooth: the peak of the ``smooth``-second running mean over the window;
+    - noise: the RMS about that running mean over the window;
+    - impulse: the integral of v over the window (trapezoids);
+    - plateau: the mean of the samples in the plateau window (nan without one)."""
+    t, v = np.asarray(t, float), np.asarray(v, float)
+    w = (t >= impact[0]) & (t <= impact[1])
+    out = dict(peak=float("nan"), t_peak=float("nan"), jump=float("nan"),
+               peak_smooth=float("nan"), noise=float("nan"), impulse=float("nan"),
+               plateau=float("nan"))
+    if w.sum() >= 2:
+        tw, vw = t[w], v[w]
+        k = int(np.argmax(np.abs(vw)))
+        peak = float(vw[k])
+        mean = running_mean(tw, vw, smooth)
+        out.update(peak=peak, t_peak=float(tw[k]),
+                   jump=float(np.abs(np.diff(vw)).max() / abs(peak)) if peak else float("nan"),
+                   peak_smooth=float(mean[np.argmax(np.abs(mean))]),
+                   noise=float(np.sqrt(np.mean((vw - mean) ** 2))),
+                   impulse=float(np.sum(0.5 * (vw[1:] + vw[:-1]) * np.diff(tw))))
+    if plateau is not None:
+        m = (t >= plateau[0]) & (t <= plateau[1])
+        if m.any():
+            out["plateau"] = float(v[m].mean())
+    return out
 
 
 def water_level(frame, l0):

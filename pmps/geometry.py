@@ -111,6 +111,13 @@ def generate(case):
     for i, line in enumerate(lines):
         check_curve(line, i, l0)
     xf, owner = _fit_walls(case, xf, owner, lines)
+    for k, pr in enumerate(case.probes):
+        if pr.face is not None:    # a sensor's face lies on a wall's surface
+            try:
+                solids.face_samples(lines, l0, pr.position, pr.face)
+            except ValueError as e:
+                raise CaseError(f"probes[{k}].position: expected a point on a wall for a "
+                                f"probe with a face, {e}") from None
     _check_wall_velocity(case, lines)
     nrows = 1 + get("wall_model", case.scheme.wall_model).dummy_rows(case.scheme)
     rows = [[] for _ in range(nrows)]

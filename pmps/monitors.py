@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .boundaries.shapes import wall_polyline
-from .boundaries.solids import surface_shares
+from .boundaries.solids import face_shares, surface_shares
 from .particles import is_wall_row
 
 
@@ -119,8 +119,9 @@ def force(case, m, parts, dist, counts):
     return dist.sum(v)
 
 
-# per monitor name: the case, and the sorted wall-particle global ids with their surface
-# shares (wall particles are never created, removed or moved: one table serves every step)
+# per monitor name (and ("face", k) per face probe k): the case, and the sorted
+# wall-particle global ids with their surface shares (wall particles are never created,
+# removed or moved: one table serves every step)
 _SHARES = {}
 
 
@@ -130,22 +131,62 @@ def _shares(case, m, parts, dist):
     have = _SHARES.get(m.name)
     if have is not None and have[0] is case:
         return have[1]
-    rows = is_wall_row(parts.kind)
-    mine = (parts.x[rows], parts.gid[rows], parts.wall[rows])
-    got = dist.gather(mine)
+    got = _wall_rows(case, parts, dist)
     table = None
     if got is not None:
-        x = np.concatenate([g[0] for g in got]).reshape(-1, case.dim)
-        gid = np.concatenate([g[1] for g in got])
-        wall = np.concatenate([g[2] for g in got])
-        order = np.argsort(gid)
-        x, gid, wall = x[order], gid[order], wall[order]
+        x, gid, wall = got
         lines = [wall_polyline(w) for w in case.walls]
         A, B = surface_shares(lines, case.l0, x, wall, m.box)
         table = (gid, A, B)
     table = dist.bcast(table)
     _SHARES[m.name] = (case, table)
     return table
+
+
+def face_sums(case, k, parts, dist):
+    """(sum L_j P_j, sum L_j) over this rank's wall particles j for probe k, which has a
+    face: L_j the stretch of the face that particle j stands for
+    (:func:`pmps.boundaries.solids.face_shares`); the sums over all ranks give the face's
+    mean pressure (collective on the first call for a case, as the table is made)."""
+    gid, L = _face_table(case, k, parts, dist)
+    own = is_wall_row(parts.kind)
+    g = parts.gid[own]
+    at = np.minimum(np.searchsorted(gid, g), max(len(gid) - 1, 0))
+    hit = gid[at] == g if len(gid) else np.zeros(len(g), bool)
+    w = L[at[hit]]
+    return float(w @ parts.p[own][hit]), float(w.sum())
+
+
+def _face_table(case, k, parts, dist):
+    """Probe k's face: the sorted global ids of the wall particles it covers and the length
+    each stands for, computed on rank 0 on the first call for a case and broadcast."""
+    have = _SHARES.get(("face", k))
+    if have is not None and have[0] is case:
+        return have[1]
+    got = _wall_rows(case, parts, dist)
+    table = None
+    if got is not None:
+        x, gid, wall = got
+        pr = case.probes[k]
+        lines = [wall_polyline(w) for w in case.walls]
+        L = face_shares(lines, case.l0, x, wall, pr.position, pr.face)
+        table = (gid[L > 0], L[L > 0])
+    table = dist.bcast(table)
+    _SHARES[("face", k)] = (case, table)
+    return table
+
+
+def _wall_rows(case, parts, dist):
+    """Rank 0: every rank's wall particles (x, gid, wall), sorted by gid; others: None."""
+    rows = is_wall_row(parts.kind)
+    got = dist.gather((parts.x[rows], parts.gid[rows], parts.wall[rows]))
+    if got is None:
+        return None
+    x = np.concatenate([g[0] for g in got]).reshape(-1, case.dim)
+    gid = np.concatenate([g[1] for g in got])
+    wall = np.concatenate([g[2] for g in got])
+    order = np.argsort(gid)
+    return x[order], gid[order], wall[order]
 
 
 GAUGES = {"elevation": elevation, "flux": flux, "created": running_count,

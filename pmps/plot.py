@@ -4,6 +4,8 @@
   against improved scheme, like the paper's Fig. 5, when both runs are given);
 - ``<monitor>.png``: each monitor whose case names reference data, in the reference's
   dimensionless form with the data overlaid (surge front against Martin & Moyce);
+- ``noise_<run>.png``: each probe's history with its running mean (5 ms unless
+  ``--window``) and the high-pass part, its RMS stated;
 - ``snapshot_<run>_t<time>.png``: particles coloured by pressure at chosen times
   (the paper's Fig. 6), walls grey;
 - for a case with curved walls (arc or path): ``surface_<run>.png``, the free surface
@@ -19,7 +21,7 @@ import os
 import numpy as np
 import yaml
 
-from .analysis import read_probes, water_level
+from .analysis import high_pass_rms, read_probes, running_mean, water_level
 from .case.rules import fluid_bounds
 from .io.hdf5 import read_frames
 from .particles import is_fluid
@@ -73,6 +75,42 @@ def plot_histories(runs, out):
     return _save(fig, out, "probes.png")
 
 
+def plot_noise(run_dir, out, window=0.005):
+    """Each probe's history of one run with its running mean over ``window`` seconds and
+    the high-pass part (the history minus that mean), whose RMS is stated in Pa and in
+    rho g H (H the deepest fluid region's height): ``noise_<run>.png``."""
+    case = load_case(run_dir)
+    names = [p["name"] for p in case.get("probes", [])]
+    d = read_probes(run_dir)
+    names = [n for n in names if n in d]
+    if not names or len(d["time"]) < 3:
+        return None
+    plt = _plt()
+    rho = case["physics"]["density"]
+    g = float(np.linalg.norm(case["physics"]["gravity"])) or 9.81
+    H = max(hi[-1] - lo[-1] for lo, hi in map(fluid_bounds, case["fluid"]))
+    scale = rho * g * H
+    t = d["time"]
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.8 * len(names)), sharex=True,
+                             squeeze=False)
+    for ax, n in zip(axes[:, 0], names):
+        v = d[n]
+        mean = running_mean(t, v, window)
+        rms = high_pass_rms(t, v, window)
+        ax.plot(t, v, lw=0.6, c="C0", label=f"probe {n}")
+        ax.plot(t, mean, lw=1.2, c="C1", label=f"running mean over {window * 1000:g} ms")
+        ax.plot(t, v - mean, lw=0.6, c="C3", alpha=0.8, label="high-pass: probe - mean")
+        ax.set_ylabel(f"{n} [Pa]")
+        ax.set_title(f"{n}: high-pass RMS {rms:.4g} Pa = {rms / scale:.3g} rho g H over "
+                     f"{t[0]:g}-{t[-1]:.3g} s", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    axes[-1, 0].set_xlabel("time [s]")
+    fig.suptitle(f"{run_label(run_dir)}; rho g H = {scale:.4g} Pa (H = {H:g} m)", fontsize=10)
+    name = os.path.basename(os.path.normpath(run_dir))
+    return _save(fig, out, f"noise_{name}.png")
+
+
 def _units(case):
     u = {}
     for m in case.get("monitors", []):
@@ -94,19 +132,21 @@ def plot_references(runs, out, g=None):
             print(f"pmps plot: {m['name']}: its reference {ref.file} is gone, not plotted")
             continue
         fig, ax = plt.subplots(figsize=(6, 4.5))
+        tr, vr = ref.load()
+        right = 1.02 * float(max(tr))          # the reference's span (and a margin)
         for r in runs:
             d = read_probes(r)
             if m["name"] not in d:
                 continue
             t, v = ref.scale(d["time"], d[m["name"]], m["scale"], g)
-            ax.plot(t, v, lw=1.2, label=run_label(r))
-        tr, vr = ref.load()
+            shown = t <= right                 # so the value axis fits what is shown
+            ax.plot(t[shown], v[shown], lw=1.2, label=run_label(r))
         ax.plot(tr, vr, "ko", ms=4, mfc="none", label=ref.label)
         if m["name"] == "front" and m["reference"] in REFERENCES:
             ts = np.linspace(0, max(tr), 50)
             ax.plot(ts, 1 + 2 * ts, "k:", lw=0.8, label="Ritter (shallow water) Z = 1 + 2T")
             ax.set_ylim(0.8, 4.3)
-        ax.set_xlim(left=0.0, right=min(ax.get_xlim()[1], 1.5 * float(max(tr))))
+        ax.set_xlim(left=0.0, right=right)
         ax.set_xlabel(ref.time_label)
         ax.set_ylabel(ref.value_label)
         ax.set_title(f"{m['name']}: a = {m['scale']} m")
@@ -278,6 +318,8 @@ def main(argv):
     ap.add_argument("--times", default=None,
                     help="snapshot times [s], comma separated (default: 4 spread over the run)")
     ap.add_argument("--out", default=None, help="where the PNGs go (default: the first run)")
+    ap.add_argument("--window", type=float, default=0.005,
+                    help="the running mean of the noise plots [s] (default 0.005)")
     args = ap.parse_args(argv)
     for r in args.runs:
         for f in ("case.yaml", "probes.csv", "state.h5"):
@@ -294,7 +336,8 @@ def main(argv):
     written = [plot_histories(args.runs, out)] + plot_references(args.runs, out)
     for r in args.runs:
         written += plot_snapshots(r, out, times)
-        written += [plot_surface(r, out), plot_wall_pressure(r, out)]
+        written += [plot_noise(r, out, args.window), plot_surface(r, out),
+                    plot_wall_pressure(r, out)]
     for p in written:
         if p:
             print(p)

@@ -22,7 +22,7 @@ from .case import Case
 from .case.restart import restart_change
 from .initial import RestartError, initial_particles, next_free_id
 from .integrator import Stepper, Unstable
-from .monitors import monitor_values
+from .monitors import face_sums, monitor_values
 from .io import ProbeTable, StateFile, write_xdmf
 from .io.hdf5 import NoSpace, read_last_frame
 from .io.rundir import write_atomic
@@ -140,6 +140,9 @@ class Run:
         use = p.in_ppe
         sums = np.zeros(2 * len(self.case.probes))
         for k, pr in enumerate(self.case.probes):
+            if pr.face is not None:    # a sensor's face: the wall surface's mean pressure
+                sums[2 * k:2 * k + 2] = face_sums(self.case, k, p, self.dist)
+                continue
             sums[2 * k:2 * k + 2] = operators.probe_sums(
                 p.x, p.p, use, np.array(pr.position), pr.radius * self.case.l0)
         sums = self.dist.sum(sums) if len(sums) else sums

@@ -3,6 +3,7 @@ and a run that blows up stops with status 1, one line, and its files kept."""
 import json
 
 import numpy as np
+import pytest
 
 from helpers import ROOT, pmps_cli as _pmps
 
@@ -27,9 +28,42 @@ def test_run_then_plot(tmp_path):
     pngs = sorted(p.name for p in out.glob("*.png"))
     assert "probes.png" in pngs and "front.png" in pngs and "height.png" in pngs
     assert sum(n.startswith("snapshot_") for n in pngs) == 2
+    assert "noise_run.png" in pngs                   # the probes' histories and noise
     assert not any(n.startswith(("surface_", "wall_pressure_")) for n in pngs)
     for n in pngs:
         assert (out / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_reference_plots_span_the_reference_data(tmp_path, monkeypatch):
+    """A run longer than the reference data (the dam break to 2.5 s, T = 29; Martin &
+    Moyce's front ends at T = 3.4): the front plot's time axis ends just past the data's
+    last point, and the run's curve with it."""
+    import yaml
+    from pmps import plot
+    from pmps.case import load
+    from pmps.references import REFERENCES
+    run = tmp_path / "run"
+    run.mkdir()
+    case = load(ROOT / "cases" / "dam_break.yaml").to_dict()
+    (run / "case.yaml").write_text(yaml.safe_dump(case, sort_keys=False))
+    t = np.linspace(0.0, 2.5, 251)
+    cols = {"front": np.minimum(0.146 + 1.5 * t, 0.584), "height": 0.292 * np.exp(-t)}
+    (run / "probes.csv").write_text("time,front,height\n" + "".join(
+        f"{a:.9g},{b:.9g},{c:.9g}\n" for a, b, c in zip(t, cols["front"], cols["height"])))
+    seen = {}
+
+    def keep(fig, out, name):
+        ax = fig.axes[0]
+        seen[name] = (ax.get_xlim(), max(float(np.max(ln.get_xdata())) for ln in ax.lines[:1]))
+        return name
+    monkeypatch.setattr(plot, "_save", keep)
+    plot.plot_references([str(run)], str(tmp_path))
+    for m in ("front", "height"):
+        end = float(max(REFERENCES[[x for x in case["monitors"] if x["name"] == m][0]
+                                   ["reference"]].load()[0]))
+        (left, right), shown = seen[f"{m}.png"]
+        assert left == 0.0 and right == pytest.approx(1.02 * end), m
+        assert shown <= right, m
 
 
 def test_curved_wall_run_plots_its_surface_and_wall_pressure(tmp_path):

@@ -81,3 +81,38 @@ def surface_shares(lines, l0, x, owner, box=None):
         np.add.at(A, near, ds[:, None] * n)
         np.add.at(B, near, ds * (s[:, 0] * n[:, 1] - s[:, 1] * n[:, 0]))
     return A, B
+
+
+def face_samples(lines, l0, point, face):
+    """A sensor's face: (wall index, sample points (M, 2), lengths (M,)) of the uncovered
+    surface within face/2 of ``point``, on the wall whose uncovered surface is nearest to
+    it.  ValueError when that surface is more than l0/2 from the point (not on a wall)."""
+    point = np.asarray(point, float)
+    best = None
+    for i in range(len(lines)):
+        s, ds, _ = uncovered_samples(lines, i, l0)
+        if len(s) == 0:
+            continue
+        d = np.linalg.norm(s - point, axis=1)
+        if best is None or d.min() < best[0]:
+            best = (d.min(), i, s, ds, d)
+    if best is None or best[0] > 0.5 * l0 + l0 / SAMPLES:
+        far = "there is none" if best is None else f"the nearest is {best[0]:.4g} m away"
+        raise ValueError(f"within l0/2 = {0.5 * l0:.4g} m of a wall surface: {far}")
+    _, i, s, ds, d = best
+    inside = d <= 0.5 * face
+    if not inside.any():          # a face shorter than a sample: the nearest sample
+        inside = d == d.min()
+    return i, s[inside], ds[inside]
+
+
+def face_shares(lines, l0, x, owner, point, face):
+    """The length (N,) of a sensor's face (:func:`face_samples`) each wall particle x (N, 2)
+    of wall ``owner`` (N,) stands for: each sample goes to its wall's nearest particle, as
+    in :func:`surface_shares`.  The face reads sum L P / sum L."""
+    i, s, ds = face_samples(lines, l0, point, face)
+    L = np.zeros(len(x))
+    mine = np.flatnonzero(owner == i)
+    if len(mine):
+        np.add.at(L, mine[cKDTree(x[mine]).query(s)[1]], ds)
+    return L

@@ -240,6 +240,8 @@ def _probes(c):
             p["radius"] = c["scheme"]["re_n"]
         if not inside(p["position"], c["domain"]):
             raise CaseError(f"probes[{i}].position: {list(p['position'])} is outside the domain")
+        if p["face"] is not None and dimension(c) != 2:
+            raise CaseError(f"probes[{i}].face: sensor faces are two-dimensional for now")
 
 
 @rule("monitors")

@@ -304,6 +304,13 @@ class Probe:
                         "Shepard average sum_j W_j P_j / sum_j W_j over fluid and wall "
                         "particles within the radius, W the Wendland weight, like a sensor "
                         "of finite area.", "l0")
+    face: float | None = key("float+", None, "A pressure sensor's face (2D): the probe reads "
+                             "the mean pressure over the wall surface within face/2 of "
+                             "`position`, which must lie on a wall's surface (within l0/2 of "
+                             "it), each stretch of surface at the pressure of the wall "
+                             "particle it belongs to (the stretches the force monitor sums; a "
+                             "dry or free-surface wall particle counts as 0); `radius` is "
+                             "then not used. Default: the Shepard average of `radius`.", "m")
 
 
 @dataclass(frozen=True)

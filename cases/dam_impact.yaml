@@ -1,0 +1,60 @@
+# The dam break of cases/dam_break.yaml (Koshizuka & Oka 1996, Martin & Moyce 1952: a water
+# column a = 0.146 m wide and 2a high in a tank 4a long) read where its water hits the far
+# wall (issue 16): four pressure sensors on the far wall's surface at 3, 15, 30 and 80 mm
+# above the floor, each reading the mean wall pressure over a 6 mm face (probes[*].face),
+# and the load of the water on the far wall: its x force and its moment about the wall's
+# foot. probes.csv has a row every step, so the impact peaks are resolved.
+# The surge reaches the far wall at about t = 0.17 s, runs up it and falls back; by 1 s
+# the water is sloshing back towards the left wall.
+# l0 = 0.004 m: 36 x 73 = 2628 fluid particles; --set particles.l0=0.002 gives 73 x 146.
+#
+#   launch/run cases/dam_impact.yaml                                   # 2 ranks, to 1 s
+#   launch/run cases/dam_impact.yaml --set particles.l0=0.002 --out runs/dam_impact_2mm
+#   .venv/bin/python -m pmps plot runs/dam_impact                      # histories with noise
+#   .venv/bin/python -m benchmarks.sections.impact runs/dam_impact runs/dam_impact_2mm
+name: dam_impact
+domain:
+  lower: [-0.05, -0.05]
+  upper: [0.634, 1.6]
+particles:
+  l0: 0.004
+fluid:
+  - lower: [0.0, 0.0]
+    upper: [0.146, 0.292]
+walls:
+  - type: rectangle          # wall surfaces x = 0, x = 4a = 0.584, y = 0; open top, 1.4 m high
+    lower: [0.0, 0.0]
+    upper: [0.584, 1.4]
+    open_top: true
+physics:
+  density: 1000.0
+  viscosity: 1.0e-6
+  gravity: [0.0, -9.81]
+scheme:
+  preset: improved
+  clamp_negative: true       # the safeguards of cases/dam_break.yaml (violent flow)
+  collision: true
+time:
+  end: 1.0
+  dt_max: 1.0e-3
+output:
+  interval: 0.02
+  probe_interval: 0.0        # a probes.csv row every step
+probes:                      # on the far wall's surface x = 0.584, a 6 mm face each (the
+  - {name: P3, position: [0.584, 0.003], face: 0.006}     # largest centred 3 mm up that
+  - {name: P15, position: [0.584, 0.015], face: 0.006}    # stays on the wall)
+  - {name: P30, position: [0.584, 0.030], face: 0.006}
+  - {name: P80, position: [0.584, 0.080], face: 0.006}
+monitors:                    # the far wall's load [N and N m per metre of width]
+  - {name: wall_Fx, type: force, wall: 0, axis: 0, box: [[0.574, 0.0001], [0.594, 1.5]]}
+  - {name: wall_M, type: force, wall: 0, moment: [0.584, 0.0], box: [[0.574, 0.0001], [0.594, 1.5]]}
+  - name: front              # the surge front on the floor, as in cases/dam_break.yaml
+    type: extent
+    axis: 0
+    band_axis: 1
+    band_from: 0.0
+    band: 2.0
+    origin: 0.0
+    particle_radius: true
+    reference: martin_moyce_1952_front_n2_2_table2.csv
+    scale: 0.146
