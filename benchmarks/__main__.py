@@ -30,6 +30,8 @@ def main(argv=None):
                    help="the stress tests only (long)")
     g.add_argument("--spillway", action="store_const", dest="preset", const="spillway",
                    help="the spillway at 5 and 2.5 mm to 5 s (hours on 2 cores)")
+    g.add_argument("--impact", action="store_const", dest="preset", const="impact",
+                   help="the dam break's impact on the far wall at 4 and 2 mm to 1 s")
     ap.add_argument("--out", default=None, help="report directory (default runs/bench_PRESET)")
     ap.add_argument("--only", default=None,
                     help="comma-separated sections to run (debugging): " + ",".join(SECTIONS))
@@ -77,7 +79,7 @@ def main(argv=None):
             log(f"section {name} failed:\n{tb}")
             body.append(f"## Section {name}: FAILED in the runner\n\n```\n{tb}\n```\n")
         write_report(b, head, body, None, t0, sections, partial=True)
-    if preset not in ("stress", "spillway") and (not args.only or set(sections) & {"headline", "hydro", "dam",
+    if preset not in ("stress", "spillway", "impact") and (not args.only or set(sections) & {"headline", "hydro", "dam",
                                                                   "solver", "scaling"}):
         try:
             ph = sec_phases(b)

@@ -92,6 +92,9 @@ def lengths_text(b):
         return (f"Run lengths of this preset (`--stress`): still tank {S['still_end']:g} s at "
                 f"{mm(S['still_l0'])} mm; Courant study to {S['courant_end']:g} s; jittered "
                 f"lattices and resized tanks {S['jitter_end']:g} s.\n")
+    if "headline_end" not in S:     # a preset of one study (spillway, impact): its keys
+        keys = "; ".join(f"{k} {v}" for k, v in S.items() if k not in ("sections", "timeout"))
+        return f"Run lengths of this preset (`--{b.preset}`): {keys}.\n"
     return (
         f"Run lengths of this preset (`--{b.preset}`): headline to t = {S['headline_end']:g} s; "
         f"hydrostatic study to {S['hydro_end']:g} s (window {S['hydro_window'][0]:g}–"

@@ -11,7 +11,7 @@
 #   launch/run cases/dam_impact.yaml                                   # 2 ranks, to 1 s
 #   launch/run cases/dam_impact.yaml --set particles.l0=0.002 --out runs/dam_impact_2mm
 #   .venv/bin/python -m pmps plot runs/dam_impact                      # histories with noise
-#   .venv/bin/python -m benchmarks.sections.impact runs/dam_impact runs/dam_impact_2mm
+#   .venv/bin/python -m benchmarks.impact runs/dam_impact runs/dam_impact_2mm
 name: dam_impact
 domain:
   lower: [-0.05, -0.05]
