@@ -20,7 +20,7 @@ from ..report import footnotes
 from ..settings import B_SCALE, CASES
 
 IMPACT = os.path.join(CASES, "dam_impact.yaml")
-WINDOW = (0.25, 0.32)     # the impact: the surge reaches the far wall at 0.257-0.262 s
+WINDOW = (0.25, 0.35)     # the impact: the surge reaches the far wall at 0.257-0.262 s
 PLATEAU = (0.40, 0.60)    # the run-up: water standing on the wall, slowly draining
 SMOOTH = 0.005            # the running mean of the smoothed peak and the noise [s]
 # the targets: jump below 20 % of the peak; between the two finest l0 the peak
