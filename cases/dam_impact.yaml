@@ -3,9 +3,11 @@
 # wall (issue 16): four pressure sensors on the far wall's surface at 3, 15, 30 and 80 mm
 # above the floor, each reading the mean wall pressure over a 6 mm face (probes[*].face),
 # and the load of the water on the far wall: its x force and its moment about the wall's
-# foot. probes.csv has a row every step, so the impact peaks are resolved.
-# The surge reaches the far wall at about t = 0.17 s, runs up it and falls back; by 1 s
-# the water is sloshing back towards the left wall.
+# foot. probes.csv has a row every step, so no step's reading of the impact is lost.
+# The surge reaches the far wall at t = 0.26 s (0.257 s at 2 mm), runs up it and falls
+# back onto the water below (a second, slower load peak near 0.75 s); P80 is dry again
+# from about 0.9 s. Measured figures and what the step-to-step jumps come from:
+# docs/validation.md, 'Impact on the far wall'.
 # l0 = 0.004 m: 36 x 73 = 2628 fluid particles; --set particles.l0=0.002 gives 73 x 146.
 #
 #   launch/run cases/dam_impact.yaml                                   # 2 ranks, to 1 s
