@@ -130,8 +130,8 @@ class Stepper:
     # -- the step ----------------------------------------------------------
     def step(self, until=()):
         """One step of every rank (collective), in the order of method.md section 6.
-        ``until``: times not to step past (output times, the end): the step is shortened
-        to land on the nearest one (step_towards)."""
+        ``until``: times not to step past (output times, the end): the steps before the
+        nearest are made equal and the last lands on it (step_towards)."""
         self._landing = None
         nominal = self.dt
         if until:
