@@ -34,10 +34,6 @@ scheme:
   # of tension (docs/schemes.md, 'Safeguards', has the runs).
   clamp_negative: true
   collision: true
-  # A small artificial compressibility (sound speed about 32 m/s) damps the 2-3 step
-  # pressure oscillation of the wet region at impacts: probe B noise over 2.5 s 0.017 /
-  # 0.020 rho g 2a at 4 / 8 mm against 0.025 / 0.037 without (docs/validation.md).
-  compressibility: 1.0e-6
 time:
   end: 2.5
   # time.courant is left to the preset: 0.6 improved, 0.4 original (docs/schemes.md)
