@@ -9,6 +9,9 @@ Layout (N particles in the frame, d dimensions):
                                              the PPE), 4 inflow_back (the rows behind it)
                   /id        (N,)   int64    global particle id
                   /surface   (N,)   uint8    1 where the particle was a free-surface (P = 0) particle
+                  /wall      (N,)   int32    the index of the case's walls entry each wall or
+                                             dummy particle belongs to, -1 elsewhere (absent
+                                             from files written before it was stored)
                   attrs: time [s], step, next_id (the first global id not yet used),
                          boundaries (JSON: the open boundaries' state and the counts of
                          particles created and removed, pmps.boundaries.hooks)
@@ -32,6 +35,8 @@ import h5py
 import numpy as np
 
 FIELDS = ("position", "velocity", "pressure", "kind", "id", "surface")
+# written in every frame since, read when present: older files' frames lack them
+OPTIONAL = ("wall",)
 # room kept free beside a frame (its metadata, probes.csv, summary.json, closing the file)
 SPARE_BYTES = 256 * 1024
 
@@ -59,7 +64,7 @@ class StateFile:
         self.f.attrs["dim"] = dim
         self.f.attrs["l0"] = l0
         self.f.attrs["ranks"] = dist.size
-        self.frames = []   # (name, time, step, N) of the frames written
+        self.frames = []   # (name, time, step, N, datasets) of the frames written
         self._next = 0     # number of the next frame's group
         if resume_at is None:
             self.f.create_group("frames")
@@ -71,7 +76,7 @@ class StateFile:
                 del frames[name]
             else:
                 self.frames.append((name, float(g.attrs["time"]), int(g.attrs["step"]),
-                                    int(g["id"].shape[0])))
+                                    int(g["id"].shape[0]), _datasets(g)))
                 self._next = int(name) + 1
         for n in sorted({f[3] for f in self.frames}):   # files written before it existed
             self._connectivity(n)
@@ -101,9 +106,9 @@ class StateFile:
         offset = self.dist.exscan(n)
         total = self.dist.sum(n)
         # HDF5 cannot recover from a full disk (it may crash at exit): check first, the
-        # frame's size being position, velocity (d float64 each), 18 bytes of the other
+        # frame's size being position, velocity (d float64 each), 22 bytes of the other
         # fields and 8 of the connectivity (once per particle count)
-        need = total * (16 * parts.dim + 26) + SPARE_BYTES
+        need = total * (16 * parts.dim + 30) + SPARE_BYTES
         free = self.dist.bcast(self._free() if self.dist.rank == 0 else None)
         if free < need:
             raise NoSpace(28, f"No space left on device for the next frame (it needs "
@@ -115,14 +120,14 @@ class StateFile:
             self._write(name, total, offset, n, t, step, parts, next_id, boundaries)
         except (RuntimeError, OSError) as e:     # HDF5 reports a full disk as RuntimeError
             raise self._failed(e) from None
-        self.frames.append((name, float(t), int(step), int(total)))
+        self.frames.append((name, float(t), int(step), int(total), FIELDS + OPTIONAL))
 
     def _write(self, name, total, offset, n, t, step, parts, next_id, boundaries):
         g = self.f["frames"].create_group(name)
         data = {"position": parts.x, "velocity": parts.u, "pressure": parts.p,
                 "kind": parts.kind.astype(np.int8), "id": parts.gid.astype(np.int64),
-                "surface": parts.surface.astype(np.uint8)}
-        for key in FIELDS:
+                "surface": parts.surface.astype(np.uint8), "wall": parts.wall.astype(np.int32)}
+        for key in FIELDS + OPTIONAL:
             a = np.ascontiguousarray(data[key])
             ds = g.create_dataset(key, shape=(total,) + a.shape[1:], dtype=a.dtype)
             if self.dist.size > 1:
@@ -237,15 +242,22 @@ def _last_frame(f, path):
 
 
 def _complete(g):
-    """A frame group with its attributes and every field, all of one length."""
+    """A frame group with its attributes and every field (and the optional ones it has),
+    all of one length."""
     if "time" not in g.attrs or "step" not in g.attrs or any(k not in g for k in FIELDS):
         return False
-    return len({g[k].shape[0] for k in FIELDS}) == 1
+    return len({g[k].shape[0] for k in _datasets(g)}) == 1
+
+
+def _datasets(g):
+    """The fields a frame group holds: FIELDS and those of OPTIONAL it has."""
+    return FIELDS + tuple(k for k in OPTIONAL if k in g)
 
 
 def read_frames(path):
-    """Serial reader for tests and plots: list of dicts (time, step, and the FIELDS) of
-    the complete frames."""
+    """Serial reader for tests and plots: list of dicts (time, step, boundaries, the
+    FIELDS, and the OPTIONAL fields, None where a frame lacks them) of the complete
+    frames."""
     out = []
     with h5py.File(path, "r") as f:
         for name in sorted(f["frames"]):
@@ -253,6 +265,7 @@ def read_frames(path):
             if not _complete(g):
                 continue
             d = {k: g[k][...] for k in FIELDS}
+            d.update({k: g[k][...] if k in g else None for k in OPTIONAL})
             d["time"] = float(g.attrs["time"])
             d["step"] = int(g.attrs["step"])
             d["boundaries"] = json.loads(g.attrs["boundaries"]) if "boundaries" in g.attrs else None

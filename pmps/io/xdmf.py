@@ -12,15 +12,17 @@ import os
 from xml.sax.saxutils import quoteattr
 
 ATTRS = (("position", "Vector", "Float", 8), ("pressure", "Scalar", "Float", 8), ("velocity", "Vector", "Float", 8),
-         ("kind", "Scalar", "Int", 1), ("id", "Scalar", "Int", 8), ("surface", "Scalar", "UChar", 1))
+         ("kind", "Scalar", "Int", 1), ("id", "Scalar", "Int", 8), ("surface", "Scalar", "UChar", 1),
+         ("wall", "Scalar", "Int", 4))
 
 
 def write_xdmf(path, h5name, frames, dim):
-    """frames: (group name, time, step, N) tuples of state.h5."""
+    """frames: (group name, time, step, N, datasets) tuples of state.h5 (StateFile.frames);
+    each frame lists the attributes it holds (older frames have no wall)."""
     geom = "XY" if dim == 2 else "XYZ"
     out = ['<?xml version="1.0" ?>', '<Xdmf Version="3.0">', '<Domain>',
            '<Grid Name="particles" GridType="Collection" CollectionType="Temporal">']
-    for name, t, step, n in frames:
+    for name, t, step, n, datasets in frames:
         base = f"{h5name}:/frames/{name}"
         out.append(f'<Grid Name={quoteattr("step " + str(step))} GridType="Uniform">')
         out.append(f'<Time Value="{t!r}"/>')
@@ -31,6 +33,8 @@ def write_xdmf(path, h5name, frames, dim):
         out.append(f'<DataItem Dimensions="{n} {dim}" NumberType="Float" Precision="8" '
                    f'Format="HDF">{base}/position</DataItem></Geometry>')
         for key, atype, ntype, prec in ATTRS:
+            if key not in datasets:
+                continue
             dims = f"{n} {dim}" if atype == "Vector" else f"{n}"
             out.append(f'<Attribute Name="{key}" AttributeType="{atype}" Center="Node">'
                        f'<DataItem Dimensions="{dims}" NumberType="{ntype}" Precision="{prec}" '
