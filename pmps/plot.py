@@ -7,7 +7,8 @@
 - ``noise_<run>.png``: each probe's history with its running mean (5 ms unless
   ``--window``) and the high-pass part, its RMS stated;
 - ``snapshot_<run>_t<time>.png``: particles coloured by pressure at chosen times
-  (the paper's Fig. 6), walls grey;
+  (the paper's Fig. 6): fluid and the inflow row in the PPE on one colour scale (the
+  inflow row as triangles), the inflow rows behind it light blue, walls grey;
 - for a case with curved walls (arc or path): ``surface_<run>.png``, the free surface
   (the top of the water along x, mean and range over the last third of the frames)
   against the walls, a spillway's nappe over its crest; ``wall_pressure_<run>.png``, the
@@ -24,7 +25,7 @@ import yaml
 from .analysis import high_pass_rms, read_probes, running_mean, water_level
 from .case.rules import fluid_bounds
 from .io.hdf5 import read_frames
-from .particles import is_fluid
+from .particles import INFLOW, INFLOW_BACK, is_fluid, is_inflow
 from .references import DATA, REFERENCES, for_monitor
 
 
@@ -35,12 +36,17 @@ def _plt():
     return plt
 
 
+# the snapshots' colour for the inflow rows behind the first (no pressure of their own)
+INFLOW_BACK_COLOUR = "#9ecae1"
+
+
 def _save(fig, out, name):
-    """Lay out, write out/name as PNG, close; returns the path."""
+    """Lay out, write out/name as PNG, close; returns the path.  The saved area is fitted
+    to what is drawn, so keys placed beside or below the axes are never cut off."""
     import matplotlib.pyplot as plt
     fig.tight_layout()
     path = os.path.join(out, name)
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120, bbox_inches="tight", pad_inches=0.1)
     plt.close(fig)
     return path
 
@@ -63,14 +69,19 @@ def plot_histories(runs, out):
     if not cols:
         return None
     fig, axes = plt.subplots(len(cols), 1, figsize=(8, 2.6 * len(cols)), sharex=True, squeeze=False)
-    units = _units(load_case(runs[0]))
+    case = load_case(runs[0])
+    units = _units(case)
     for ax, col in zip(axes[:, 0], cols):
         for label, d in data:
             if col in d:
                 ax.plot(d["time"], d[col], lw=0.8, label=label)
-        ax.set_ylabel(f"{col} [{units.get(col, 'Pa')}]")
+        ax.set_ylabel(units.get(col, f"{col}: pressure [Pa]"), fontsize=9)
+        ax.ticklabel_format(axis="y", useOffset=False)    # values as read, no "+1" offset
         ax.grid(alpha=0.3)
-    axes[0, 0].legend(fontsize=8)
+    # the legend above the first panel, clear of every curve
+    axes[0, 0].legend(fontsize=8, loc="lower left", bbox_to_anchor=(0.0, 1.02), ncol=2,
+                      borderaxespad=0.0)
+    fig.suptitle(f"{case['name']}: probe pressures and monitors against time", fontsize=10)
     axes[-1, 0].set_xlabel("time [s]")
     return _save(fig, out, "probes.png")
 
@@ -91,7 +102,7 @@ def plot_noise(run_dir, out, window=0.005):
     H = max(hi[-1] - lo[-1] for lo, hi in map(fluid_bounds, case["fluid"]))
     scale = rho * g * H
     t = d["time"]
-    fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.8 * len(names)), sharex=True,
+    fig, axes = plt.subplots(len(names), 1, figsize=(10, 2.8 * len(names)), sharex=True,
                              squeeze=False)
     for ax, n in zip(axes[:, 0], names):
         v = d[n]
@@ -100,21 +111,38 @@ def plot_noise(run_dir, out, window=0.005):
         ax.plot(t, v, lw=0.6, c="C0", label=f"probe {n}")
         ax.plot(t, mean, lw=1.2, c="C1", label=f"running mean over {window * 1000:g} ms")
         ax.plot(t, v - mean, lw=0.6, c="C3", alpha=0.8, label="high-pass: probe - mean")
-        ax.set_ylabel(f"{n} [Pa]")
+        ax.set_ylabel(f"{n}: pressure [Pa]")
         ax.set_title(f"{n}: high-pass RMS {rms:.4g} Pa = {rms / scale:.3g} rho g H over "
                      f"{t[0]:g}-{t[-1]:.3g} s", fontsize=9)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))   # beside the data
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(f"{run_label(run_dir)}; rho g H = {scale:.4g} Pa (H = {H:g} m)", fontsize=10)
     name = os.path.basename(os.path.normpath(run_dir))
     return _save(fig, out, f"noise_{name}.png")
 
 
+# what each monitor type measures and its unit (pmps.case.schema, monitors.type)
+_MONITOR_LABELS = {"extent": "extent [m]", "elevation": "surface elevation [m]",
+                   "flux": "flux [m^2/s]", "created": "created [particles]",
+                   "removed": "removed [particles]", "density": "n*/n0 [-]"}
+
+
 def _units(case):
+    """The y-axis label of each monitor column: its name, what it measures, its unit
+    (per metre of width in 2D); probes (not listed) are pressures [Pa]."""
+    two_d = len(case["domain"]["lower"]) == 2
     u = {}
     for m in case.get("monitors", []):
-        u[m["name"]] = "m" if m["type"] == "extent" else "n/n0"
+        t = m["type"]
+        if t == "force":
+            what = (f"moment [N m{'/m' if two_d else ''}]" if m.get("moment") is not None
+                    else f"force along axis {m.get('axis', 0)} [N{'/m' if two_d else ''}]")
+        elif t == "kinetic_energy":
+            what = f"kinetic energy [J{'/m' if two_d else ''}]"
+        else:
+            what = _MONITOR_LABELS.get(t, t)
+        u[m["name"]] = f"{m['name']}: {what}"
     return u
 
 
@@ -149,7 +177,7 @@ def plot_references(runs, out, g=None):
         ax.set_xlim(left=0.0, right=right)
         ax.set_xlabel(ref.time_label)
         ax.set_ylabel(ref.value_label)
-        ax.set_title(f"{m['name']}: a = {m['scale']} m")
+        ax.set_title(f"{case['name']}: {m['name']}, a = {m['scale']} m")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         paths.append(_save(fig, out, f"{m['name']}.png"))
@@ -158,6 +186,7 @@ def plot_references(runs, out, g=None):
 
 def plot_snapshots(run_dir, out, times, vmax=None):
     plt = _plt()
+    from matplotlib.lines import Line2D
     frames = read_frames(os.path.join(run_dir, "state.h5"))
     ft = np.array([f["time"] for f in frames])
     name = os.path.basename(os.path.normpath(run_dir))
@@ -172,19 +201,34 @@ def plot_snapshots(run_dir, out, times, vmax=None):
     for i in chosen:
         f = frames[i]
         x, p, k = f["position"], f["pressure"], f["kind"]
-        fl = is_fluid(k)
+        fl, water = is_fluid(k), is_fluid(k) | is_inflow(k)
+        front, back = k == INFLOW, k == INFLOW_BACK      # the inflow row in the PPE, behind
         # the view: every particle across, up to a little above the water (not the top of a
         # tall wall); the figure's width follows it
         lo, hi = x.min(axis=0), x.max(axis=0)
-        if fl.any():
-            hi[-1] = min(hi[-1], x[fl, -1].max() + 0.1 * (hi[0] - lo[0]))
+        if water.any():
+            hi[-1] = min(hi[-1], x[water, -1].max() + 0.1 * (hi[0] - lo[0]))
         span = np.maximum(hi - lo, 1e-12)
-        fig, ax = plt.subplots(figsize=_snapshot_size(span[0] / span[-1]))
-        ax.scatter(x[~fl, 0], x[~fl, 1], s=2, c="0.6", marker="s")
-        # pressure in units of rho g H (H the deepest region's height), a perceptual map
-        sc = ax.scatter(x[fl, 0], x[fl, 1], s=4, c=p[fl] / scale, cmap="viridis", vmin=0,
-                        vmax=1)
-        fig.colorbar(sc, ax=ax, label=f"pressure / rho g H  (rho g H = {scale:.4g} Pa)")
+        w, h, ax_h = _snapshot_size(span[0] / span[-1])
+        fig, ax = plt.subplots(figsize=(w, h))
+        ax.scatter(x[~water, 0], x[~water, 1], s=2, c="0.6", marker="s",
+                   label="walls (wall and dummy rows)")
+        # pressure in units of rho g H (H the deepest region's height), a perceptual map;
+        # the inflow row in the PPE on the same scale, the rows behind it (no pressure of
+        # their own) light: where the water enters
+        norm = dict(cmap="viridis", vmin=0, vmax=1)
+        sc = ax.scatter(x[fl, 0], x[fl, 1], s=4, c=p[fl] / scale, **norm)
+        keys = [("o", "C0", "none", 4, "fluid (colour: pressure)")]
+        if front.any():
+            ax.scatter(x[front, 0], x[front, 1], s=14, c=p[front] / scale, marker=">",
+                       edgecolors="C3", linewidths=0.5, **norm)
+            keys.append((">", "C0", "C3", 6, "inflow row, in the PPE (colour: pressure)"))
+        if back.any():
+            ax.scatter(x[back, 0], x[back, 1], s=6, c=INFLOW_BACK_COLOUR, marker="s")
+            keys.append(("s", INFLOW_BACK_COLOUR, "none", 5, "inflow rows behind it (no PPE)"))
+        keys.append(("s", "0.6", "none", 4, "walls (wall and dummy rows)"))
+        fig.colorbar(sc, ax=ax, fraction=0.04, pad=0.02,
+                     label=f"pressure / rho g H\n(rho g H = {scale:.4g} Pa)")
         ax.set_aspect("equal")
         pad = 0.03 * span.max()
         ax.set_xlim(lo[0] - pad, hi[0] + pad)
@@ -192,16 +236,26 @@ def plot_snapshots(run_dir, out, times, vmax=None):
         ax.set_title(f"{run_label(run_dir)}, t = {f['time']:.3f} s")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
+        # the key below the axes, clear of the particles (0.45 in under the x label's top)
+        ax.legend(handles=[Line2D([], [], ls="none", marker=m, mfc=c, mec=e, ms=ms, label=t)
+                           for m, c, e, ms, t in keys],
+                  fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.5 / ax_h),
+                  ncol=len(keys), frameon=False, handletextpad=0.2, columnspacing=1.2)
         paths.append(_save(fig, out, f"snapshot_{name}_t{f['time']:.2f}.png"))
     return paths
 
 
 def _snapshot_size(aspect):
-    """(width, height) [in] of a snapshot whose view is ``aspect`` = width / height: the
-    axes fill the figure whether the domain is wide (a channel) or tall (a column)."""
+    """(width, height, axes height) [in] of a snapshot whose view is ``aspect`` = width /
+    height: the axes fill the figure whether the domain is wide (a channel) or tall (a
+    column), with room beside them for the colour bar and below for the key."""
     if aspect >= 1.0:
-        return float(np.clip(4.5 * aspect + 1.8, 5.0, 12.0)), 4.5
-    return float(np.clip(6.0 * aspect + 2.2, 3.5, 12.0)), 6.0
+        ax_w = float(np.clip(4.5 * aspect, 4.5, 10.0))
+        ax_h = max(ax_w / aspect, 2.0)     # the colour bar's label needs the height
+    else:
+        ax_h = 6.0
+        ax_w = max(6.0 * aspect, 1.5)
+    return ax_w + 2.0, ax_h + 1.7, ax_h
 
 
 def _late_frames(run_dir):
@@ -209,6 +263,14 @@ def _late_frames(run_dir):
     frames = read_frames(os.path.join(run_dir, "state.h5"))
     t_end = frames[-1]["time"]
     return [f for f in frames if f["time"] >= 2.0 / 3.0 * t_end] or frames[-1:]
+
+
+def _span(frames):
+    """The time span of ``frames`` for a title: 't = a-b s (n frames)' or 't = a s'."""
+    a, b = frames[0]["time"], frames[-1]["time"]
+    if len(frames) == 1:
+        return f"t = {a:.3g} s"
+    return f"t = {a:.3g}-{b:.3g} s ({len(frames)} frames)"
 
 
 def _curved_walls(case):
@@ -235,22 +297,28 @@ def plot_surface(run_dir, out):
     xs = np.array(cols) * l0
     ys = np.array([[t.get(c, np.nan) for c in cols] for t in tops]) + 0.5 * l0
     f = frames[-1]
-    walls = ~is_fluid(f["kind"])
+    kind = f["kind"]
+    walls, inflow = ~is_fluid(kind) & ~is_inflow(kind), is_inflow(kind)
     lo, hi = f["position"].min(axis=0), f["position"].max(axis=0)
     span = np.maximum(hi - lo, 1e-12)
-    fig, ax = plt.subplots(figsize=(float(np.clip(4.0 * span[0] / span[-1] + 1.5, 6, 14)), 4.5))
+    fig, ax = plt.subplots(figsize=(float(np.clip(4.0 * span[0] / span[-1] + 1.5, 6, 14)), 5.0))
     ax.plot(f["position"][walls, 0], f["position"][walls, 1], "s", ms=1.5, c="0.4",
             label="wall particles")
+    if inflow.any():
+        ax.plot(f["position"][inflow, 0], f["position"][inflow, 1], "s", ms=1.5,
+                c=INFLOW_BACK_COLOUR, label="inflow rows (where the water enters)")
     ax.fill_between(xs, np.nanmin(ys, axis=0), np.nanmax(ys, axis=0), color="C0", alpha=0.3,
-                    lw=0, label="range")
+                    lw=0, label="range over the frames")
     ax.plot(xs, np.nanmean(ys, axis=0), c="C0", lw=1.2,
-            label=f"water top + l0/2, mean of {len(frames)} frames, t >= {frames[0]['time']:.2f} s")
+            label=f"water top + l0/2, mean of {len(frames)} frames")
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("elevation [m]")
-    ax.set_title(run_label(run_dir))
+    ax.set_title(f"{run_label(run_dir)}: free surface, {_span(frames)}")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    # the key below the axes: inside, it would cover the water or the walls
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=4,
+              frameon=False)
     name = os.path.basename(os.path.normpath(run_dir))
     return _save(fig, out, f"surface_{name}.png")
 
@@ -268,7 +336,7 @@ def plot_wall_pressure(run_dir, out):
     g = float(np.linalg.norm(case["physics"]["gravity"])) or 9.81
     frames = _late_frames(run_dir)
     owner = _wall_index(case, l0)
-    fig, axes = plt.subplots(len(curved), 1, figsize=(8, 3.6 * len(curved)), squeeze=False)
+    fig, axes = plt.subplots(len(curved), 1, figsize=(10, 3.6 * len(curved)), squeeze=False)
     for ax, i in zip(axes[:, 0], curved):
         ps, xw = [], None
         for f in frames:
@@ -281,31 +349,41 @@ def plot_wall_pressure(run_dir, out):
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xw, axis=0), axis=1))])
         ax.fill_between(s, p.min(axis=0), p.max(axis=0), color="C0", alpha=0.3, lw=0,
                         label="range")
-        ax.plot(s, p.mean(axis=0), c="C0", lw=1.2, label=f"mean of {len(p)} frames")
+        ax.plot(s, p.mean(axis=0), c="C0", lw=1.2, label=f"wall pressure, mean of {len(p)} frames")
+        top = int(np.argmax(xw[:, -1]))
+        if 0 < top < len(xw) - 1:       # a crest: where the wall is highest
+            ax.axvline(s[top], c="0.5", ls=":", lw=0.8,
+                       label=f"the wall's highest point (a crest), y = {xw[top, -1]:.4g} m")
         level = water_level(frames[-1], l0)
         ax.plot(s, np.maximum(rho * g * (level - xw[:, -1]), 0.0), "k--", lw=0.8,
                 label=f"rho g (level - y), still water at {level:.4g} m")
         ax.set_xlabel(f"distance along walls[{i}] from its first particle {np.round(xw[0], 4).tolist()} [m]")
         ax.set_ylabel("wall pressure [Pa]")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    axes[0, 0].set_title(f"{run_label(run_dir)}, t >= {frames[0]['time']:.2f} s")
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))   # beside the data
+    axes[0, 0].set_title(f"{run_label(run_dir)}: pressure along the curved walls, {_span(frames)}")
     name = os.path.basename(os.path.normpath(run_dir))
     return _save(fig, out, f"wall_pressure_{name}.png")
 
 
 def _wall_index(case, l0):
-    """f(frame) -> which wall entry each particle of a frame belongs to (-1: fluid), by
-    the case's generated rows (frames do not store it; walls do not move)."""
-    from scipy.spatial import cKDTree
-    from .case import from_dict
-    from .geometry import generate
-    x, _, wall = generate(from_dict(case))
-    tree = cKDTree(x)
+    """f(frame) -> which wall entry each particle of a frame belongs to (-1: fluid): the
+    frame's /wall, or for frames written before it was stored, by matching the positions
+    to the case's generated rows (walls do not move)."""
+    tree = None
 
     def owner(frame):
-        d, j = tree.query(frame["position"])
-        out = np.where(d < 1e-6 * l0, wall[j], -1)
+        nonlocal tree
+        if frame.get("wall") is not None:
+            return frame["wall"]
+        if tree is None:              # an older file: the case's geometry, once
+            from scipy.spatial import cKDTree
+            from .case import from_dict
+            from .geometry import generate
+            x, _, wall = generate(from_dict(case))
+            tree = (cKDTree(x), wall)
+        d, j = tree[0].query(frame["position"])
+        out = np.where(d < 1e-6 * l0, tree[1][j], -1)
         out[is_fluid(frame["kind"])] = -1
         return out
     return owner
