@@ -1,7 +1,8 @@
 """state.xdmf opens in real XDMF readers: meshio's TimeSeriesReader (which refused the
 Polyvertex topology without a DataItem) and VTK's vtkXdmfReader (ParaView's), each
 skipped when not installed.  Every frame's positions and fields read back as state.h5
-holds them; a run directory written before /connectivity existed gets it on restart."""
+holds them; a run directory written before /connectivity (or /wall) existed gets it on
+restart, and its index names only the datasets each frame holds."""
 import h5py
 import numpy as np
 import pytest
@@ -34,7 +35,7 @@ def test_meshio_reads_every_frame(run_dir):
         for k, f in enumerate(frames):
             t, point_data, _ = r.read_data(k)
             assert t == f["time"]
-            for key in ("position", "velocity", "pressure", "kind", "id", "surface"):
+            for key in ("position", "velocity", "pressure", "kind", "id", "surface", "wall"):
                 assert np.array_equal(point_data[key], f[key]), key
 
 
@@ -58,12 +59,32 @@ def test_vtk_reads_every_frame(run_dir):
                               f["pressure"])
 
 
+def _hdf_paths(xdmf):
+    """The (frame group, dataset) pairs state.xdmf points into, per frame in order."""
+    import xml.etree.ElementTree as ET
+    out = []
+    for grid in ET.parse(xdmf).getroot().iter("Grid"):
+        if grid.get("GridType") == "Uniform":
+            out.append([d.text.split(":", 1)[1] for d in grid.iter("DataItem")])
+    return out
+
+
+def test_the_index_names_every_dataset_and_only_those(run_dir):
+    with h5py.File(run_dir / "state.h5", "r") as f:
+        for paths in _hdf_paths(run_dir / "state.xdmf"):
+            assert all(p in f for p in paths), paths
+            frame = paths[1].rsplit("/", 1)[0]
+            assert {p.rsplit("/", 1)[1] for p in paths[1:]} == set(f[frame]), frame
+
+
 def test_a_restart_adds_the_connectivity_an_older_file_lacks(tmp_path):
     raw = small_tank(l0=0.02, width=0.2, depth=0.1, end=0.01, preset="improved")
     out = tmp_path / "run"
     Run(from_dict(raw), str(out), quiet=True).run()
     with h5py.File(out / "state.h5", "r+") as f:
         del f["connectivity"]                      # as written before it existed
+        for g in f["frames"].values():
+            del g["wall"]                          # so was /wall
     raw["time"]["end"] = 0.02
     Run(from_dict(raw), str(out), quiet=True, restart=True).run()
     with h5py.File(out / "state.h5", "r") as f:
@@ -71,3 +92,8 @@ def test_a_restart_adds_the_connectivity_an_older_file_lacks(tmp_path):
         assert set(f["connectivity"]) == {str(k) for k in n}
         for k in n:
             assert np.array_equal(f["connectivity"][str(k)][:, 0], np.arange(k))
+        # the index points at what each frame holds: the old frames without wall
+        listed = _hdf_paths(out / "state.xdmf")
+        assert [any(p.endswith("/wall") for p in ps) for ps in listed] == [False, False, True]
+        for paths in listed:
+            assert all(p in f for p in paths), paths
