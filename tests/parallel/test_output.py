@@ -45,6 +45,9 @@ def test_state_files_read_back_complete(comm, shared_tmp):
                     assert g["position"].shape == (total, 2)
                     assert np.isfinite(g["pressure"][...]).all()
                     assert set(np.unique(g["kind"][...])) == {0, 1, 2}
+                    # each rank's slice of /wall with its rows: the tank's one wall entry
+                    wall, kind = g["wall"][...], g["kind"][...]
+                    assert (wall[kind == 0] == -1).all() and (wall[kind != 0] == 0).all()
                 last = f["frames"][names[-1]]
                 p, kind = last["pressure"][...], last["kind"][...]
                 assert p[kind == 0].max() > 0, "no fluid pressure in the last frame"
@@ -57,7 +60,7 @@ def test_state_files_read_back_complete(comm, shared_tmp):
                     dims = tuple(int(v) for v in it.get("Dimensions").split())
                     assert f[path].shape == dims, (path, f[path].shape, dims)
                     checked += 1
-                assert checked == 4 * 8, checked   # topology, geometry, 6 attributes
+                assert checked == 4 * 9, checked   # topology, geometry, 7 attributes
                 grids = [g for g in tree.getroot().iter("Grid") if g.get("GridType") == "Uniform"]
                 assert len(grids) == 4
             rows = np.genfromtxt(out / "probes.csv", delimiter=",", names=True)
