@@ -8,6 +8,7 @@ Also a command of its own, on run directories made already:
 """
 from __future__ import annotations
 
+import math
 import os
 import sys
 
@@ -73,7 +74,29 @@ def tables(dirs):
     if conv:
         txt.append(table(["l0 [mm]", "column", "|Δ peak| / peak", "|Δ t_peak| / t_peak",
                           "|Δ plateau| / plateau", "|Δ impulse| / impulse"], conv))
+    orders = []
+    for (l0a, a), (l0b, b), (l0c, c) in zip(runs, runs[1:], runs[2:]):
+        for name in a:
+            if name in b and name in c:
+                g = [a[name][2], b[name][2], c[name][2]]
+                orders.append([f"{mm(l0a)}, {mm(l0b)}, {mm(l0c)}", name] + [
+                    f(richardson_order(*(x[k] for x in g), l0a / l0b), ".2f")
+                    for k in ("peak", "t_peak", "plateau", "impulse")])
+    if orders:
+        txt.append("Observed order of each figure from its three values (Richardson: "
+                   "log(|f1 − f2| / |f2 − f3|) / log(l0 ratio); — where the differences do "
+                   "not shrink monotonically):\n")
+        txt.append(table(["l0 [mm]", "column", "peak", "t_peak", "plateau", "impulse"], orders))
     return txt
+
+
+def richardson_order(f1, f2, f3, ratio):
+    """The observed order of a figure computed at three l0 in a constant ratio (coarse to
+    fine), without an exact value; None unless the differences shrink."""
+    d1, d2 = f1 - f2, f2 - f3
+    if d1 == 0 or d2 == 0 or d1 * d2 < 0 or abs(d2) >= abs(d1):
+        return None
+    return math.log(abs(d1) / abs(d2)) / math.log(ratio)
 
 
 def sec_impact(b):
