@@ -78,7 +78,7 @@ def initial_velocity(case, x, kind, region=None, wall=None):
             rows = InletRows(inlet, case.l0, case.physics.gravity)
             mine = np.flatnonzero(is_inflow(kind) & rows.mine(x))
             col, _ = rows.place(x[mine], np.zeros(rows.ncol))
-            u[mine] = rows.velocities(col)
+            u[mine] = rows.velocities(col, rows.factor(0.0))   # at rest with a ramp
     return u
 
 

@@ -31,6 +31,9 @@ class Unstable(RuntimeError):
 
 # the steps before an output time are made equal once it is this many steps away
 EVEN_STEPS = 10
+# time.settle: the share of its velocity a fluid particle keeps after each settling step
+# (0.9 settles the still tank's transient in about 30 steps, docs/schemes.md "Settling")
+SETTLE_DAMPING = 0.9
 
 
 def step_towards(t, dt, targets, tol):
@@ -123,21 +126,42 @@ class Stepper:
         st.move_to(self.parts.x, self.parts.u)     # n, n(re_lap) at x^t
         return st.n_star, self.surface_rule(st)
 
+    def settle(self, steps):
+        """time.settle: ``steps`` steps of the water at rest before t = 0 (collective), the
+        fluid's velocity damped by SETTLE_DAMPING after each and the inflow rows held
+        still, so the lattice takes the compression the scheme's source holds its
+        hydrostatic pressure with; then the clock, the step count and the solver's tallies
+        start again at 0 from the settled positions and pressure."""
+        self.parts.u[self.parts.moves] = 0.0
+        for _ in range(steps):
+            self.step(settling=True)
+            self.parts.u[self.parts.fluid] *= SETTLE_DAMPING
+        # the water starts at rest (where it cannot rest, over a crest, it had begun to flow)
+        self.parts.u[self.parts.fluid] = 0.0
+        self.t, self.step_count, self.extra_searches = 0.0, 0, 0
+        # the summary's tallies and phase times are the run's (summary.json "settle": these)
+        for tally in (self.pressure.iterations, getattr(self.gradient, "iterations", None),
+                      self.timers.total):
+            if tally is not None:
+                tally.clear()
+        self.dt = self._next_dt()
+
     @property
     def ppe_iterations(self):
         return self.pressure.iterations
 
     # -- the step ----------------------------------------------------------
-    def step(self, until=()):
+    def step(self, until=(), settling=False):
         """One step of every rank (collective), in the order of method.md section 6.
         ``until``: times not to step past (output times, the end): the steps before the
-        nearest are made equal and the last lands on it (step_towards)."""
+        nearest are made equal and the last lands on it (step_towards); ``settling``: a
+        step of :meth:`settle`."""
         self._landing = None
         nominal = self.dt
         if until:
             self.dt, self._landing = step_towards(self.t, self.dt, until, self.t_tol)
         st = self._local_state()                       # slabs, halo, ghosts, lists at x^t
-        st.dt_nominal = nominal
+        st.dt_nominal, st.t, st.settling = nominal, self.t, settling
         with self.timers.phase("operators"):
             if "n_start" in self.needs:
                 st.n_start = st.number_density()       # n^t

@@ -20,13 +20,13 @@ import yaml
 from . import geometry, operators
 from .case import Case
 from .case.restart import restart_change
-from .initial import RestartError, initial_particles, next_free_id
+from .initial import RestartError, initial_particles, initial_velocity, next_free_id
 from .integrator import Stepper, Unstable
 from .monitors import face_sums, monitor_values
 from .io import ProbeTable, StateFile, write_xdmf
 from .io.hdf5 import NoSpace, read_last_frame
 from .io.rundir import write_atomic
-from .particles import KIND_NAMES
+from .particles import KIND_NAMES, is_inflow
 from .parallel import Distributor
 from .ppe import SolverError
 
@@ -115,6 +115,16 @@ class Run:
             # the ids missing from the frame were removed before it
             self.stepper.resume(frame["time"], frame["step"], next_id - len(frame["id"]),
                                 frame.get("boundaries"))
+        self.settled = None
+        if frame is None and case.time.settle:
+            t_wall = time.perf_counter()
+            self.stepper.settle(case.time.settle)
+            # the inflow rows, held at rest while settling, take their speed at t = 0 again
+            p = self.stepper.parts
+            rows = is_inflow(p.kind)
+            p.u[rows] = initial_velocity(case, p.x, p.kind)[rows]
+            self.settled = {"steps": case.time.settle,
+                            "wall_time_s": time.perf_counter() - t_wall}
         self.status = "not started"
 
     def _columns(self):
@@ -313,6 +323,7 @@ class Run:
             "time": st.t,
             "wall_time_s": getattr(self, "wall_time", None),
             "restarted_from": self.restarted_from,
+            "settle": self.settled,
             "particles_initial": self.n_initial,
             "particles_final": counts,
             # the boundaries' entries (below) where the case has those boundaries

@@ -31,6 +31,8 @@ class LocalState:
         self.dt = dt                    # this step's time step [s]
         # the step the limits chose, before it was shortened to land on an output time
         self.dt_nominal = dt
+        self.t = 0.0                    # the time at the step's start [s]
+        self.settling = False           # a step of time.settle, before t = 0
         self.c = c
         self.same_layout = same_layout  # the PPE has the rows of the previous step's solve
         # local arrays at the step's start: x^t, u^n, kinds

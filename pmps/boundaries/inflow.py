@@ -7,8 +7,12 @@ column has travelled l0 its front row, l0/2 past the line, becomes fluid, the ne
 takes its place in the PPE and a new row is made at the back.  The travelled distances
 are the same on every rank (they depend on dt only), so every rank knows which columns
 make a row; each rank makes the new particles whose position it owns, and the step gives
-them fresh global ids.  The inlet's state goes into every frame (``state``) and comes back
-on a restart (``resume``).
+them fresh global ids.  With a ``ramp`` the speed starts from rest and a step's travel is
+its integral over the step (openings.InletRows.factor, advance: the step's time alone
+decides it, so a restart needs nothing more); the rows and the new particles follow the
+ramped displacement.  While the run settles (time.settle, before t = 0) the rows stand
+still.  The inlet's state goes into every frame (``state``) and comes back on a restart
+(``resume``).
 """
 from __future__ import annotations
 
@@ -31,26 +35,36 @@ class Inlet:
         self.created = 0      # new particles, over all ranks since t = 0
         self.converted = 0    # inflow particles that became fluid
         self.backflow = 0     # fluid particles removed behind the line
+        self.share = self.rows.factor(0.0)   # of the full speed, at the end of this step
 
     def after_move(self, st, x, u):
         """Advance the columns by this step's dt; the owned inflow particles to their exact
         places and velocities, each with the kind of its row (a front row that has passed
         the line by l0/2 becomes fluid)."""
         r = self.rows
-        self.travel += r.speed * st.dt
+        if st.settling:       # the rows stay where they are, at rest
+            self._place(st, x, u, 0.0)
+            self.wrapped = np.zeros(0, dtype=np.int64)
+            return
+        self.travel += r.speed * r.advance(st.t, st.dt)
+        self.share = r.factor(st.t + st.dt)
         # (a tolerance: a column that reaches l0 exactly on an output time, as a steady
         # inflow does every l0/U, wraps on it however its sum of steps was rounded)
         wrapped = self.travel >= r.l0 * (1.0 - 1e-9)
         self.travel[wrapped] -= r.l0
         self.wrapped = np.flatnonzero(wrapped)
         self.converted += len(self.wrapped)
+        self._place(st, x, u, self.share)
+
+    def _place(self, st, x, u, share):
+        r = self.rows
         kind = st.parts.kind
         idx = np.flatnonzero(is_inflow(kind) & r.mine(x))
         if len(idx):
             col, row = r.place(x[idx], self.travel)
             # snapped to the lattice: the rows never drift from the travelled distance
             x[idx] = r.positions(col, row, self.travel)
-            u[idx] = r.velocities(col)
+            u[idx] = r.velocities(col, share)
             kind[idx] = np.where(row < 0, FLUID, np.where(row == 0, INFLOW, INFLOW_BACK))
 
     def create(self, st):
@@ -63,7 +77,7 @@ class Inlet:
         self.created += len(cols)
         keep = self.dist.owner(x) == self.dist.rank
         n = int(keep.sum())
-        return Particles(x[keep], r.velocities(cols[keep]), np.zeros(n),
+        return Particles(x[keep], r.velocities(cols[keep], self.share), np.zeros(n),
                          np.full(n, INFLOW if r.rows == 1 else INFLOW_BACK, np.int8),
                          np.zeros(n, np.int64))
 

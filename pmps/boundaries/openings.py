@@ -48,6 +48,28 @@ class InletRows:
         self.ncol = int(np.floor(self.line.length / l0 + 1e-6))
         self.along = (np.arange(self.ncol) + 0.5) * l0
         self.speed = column_speeds(inlet, self.along, self.line, gravity)
+        self.ramp = float(inlet.ramp)
+
+    def factor(self, t):
+        """The share of the full speed at time t: (1 - cos(pi t / ramp)) / 2 over the ramp
+        (a start from rest without a jump in velocity or acceleration's sign), then 1."""
+        if self.ramp <= 0.0 or t >= self.ramp:
+            return 1.0
+        return 0.5 * (1.0 - np.cos(np.pi * max(t, 0.0) / self.ramp))
+
+    def advance(self, t, dt):
+        """The distance per unit of full speed travelled from t to t + dt (dt itself when
+        there is no ramp): the integral of ``factor``, so the rows keep to the ramp
+        whatever the steps."""
+        if self.ramp <= 0.0 or t >= self.ramp:
+            return dt
+        return self._integral(t + dt) - self._integral(t)
+
+    def _integral(self, t):
+        T = self.ramp
+        if t >= T:
+            return 0.5 * T + (t - T)
+        return 0.5 * t - 0.5 * T / np.pi * np.sin(np.pi * t / T)
 
     def positions(self, cols, rows, travel):
         """Positions (N, 2) of rows ``rows`` of columns ``cols`` at the given travel."""
@@ -55,8 +77,10 @@ class InletRows:
         s = travel[cols] - (np.asarray(rows) + 0.5) * self.l0
         return line.a + np.outer(self.along[cols], line.t) + np.outer(s, line.n)
 
-    def velocities(self, cols):
-        return np.outer(self.speed[cols], self.line.n)
+    def velocities(self, cols, factor=1.0):
+        """The columns' velocities, at ``factor`` of their full speed (the ramp)."""
+        speed = self.speed[cols] if factor == 1.0 else factor * self.speed[cols]
+        return np.outer(speed, self.line.n)
 
     def initial(self):
         """Every row of every column at travel 0: (positions, kinds)."""

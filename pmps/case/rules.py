@@ -218,6 +218,12 @@ def _time(c):
         size = max(u - l for l, u in zip(domain["lower"], domain["upper"]))
         g = math.sqrt(sum(x * x for x in c["physics"]["gravity"])) or 9.81
         time["max_speed"] = 100.0 * math.sqrt(g * size)
+    if time["settle"]:
+        for k, f in enumerate(c.get("fluid", ())):
+            for name in ("velocity", "velocity_gradient", "taylor_green"):
+                if f.get(name) is not None:
+                    raise CaseError(f"time.settle: expected fluid at rest, fluid[{k}].{name} "
+                                    "is given")
 
 
 def _column_names(c, upto):

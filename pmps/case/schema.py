@@ -145,6 +145,10 @@ class Inlet:
     exponent: float = key("float+", 1.0 / 7.0, "power profile: the exponent.")
     rows: int = key("int+", None, "Rows of inflow particles; default ceil(re_lap), enough "
                     "to fill re_lap behind the line.")
+    ramp: float = key("float0+", 0.0, "Time over which the inflow starts from rest: the "
+                      "rows' speed is velocity (1 - cos(pi t / ramp)) / 2 until t = ramp, "
+                      "their travel (and so the new rows) its integral; 0: at full speed "
+                      "from t = 0 (an impulsive start).", "s")
 
 
 @dataclass(frozen=True)
@@ -282,6 +286,13 @@ class Time:
                         "with an error (it is blowing up).", "s")
     max_speed: float = key("float+", None, "Stop with an error when a fluid particle is "
                            "faster than this; default 100 sqrt(g L), L the domain size.", "m/s")
+    settle: int = key("int0+", 0, "Steps the water at rest takes before t = 0 to settle "
+                      "into the scheme's own hydrostatic state: the steps of the run, with "
+                      "the fluid's velocity damped by 0.9 after each and inflow rows held "
+                      "still, then the clock starts at 0 from the settled positions and "
+                      "pressure (docs/schemes.md, \"Settling\"); 0: from the generated "
+                      "lattice. Only at a fresh start (not on --restart); the fluid must "
+                      "start at rest.")
 
 
 @dataclass(frozen=True)

@@ -82,18 +82,22 @@ def test_inflow_and_outflow_on_any_number_of_ranks(comm):
     assert ok, msg
 
 
-def test_a_restart_continues_the_inflow_on_any_number_of_ranks(comm, shared_tmp):
+# (ramp, stop): the impulsive start stopped at 0.06 s; a 0.05 s ramp stopped at 0.03 s,
+# within it (the row it makes comes after the restart, at 0.075 s)
+@pytest.mark.parametrize("ramp,stop", [(0.0, 0.06), (0.05, 0.03)])
+def test_a_restart_continues_the_inflow_on_any_number_of_ranks(comm, shared_tmp, ramp, stop):
     def run(out, end, restart=False):
         raw = copy.deepcopy(SHORT_CHANNEL)
         raw["time"]["end"] = end
+        raw["inlets"][0]["ramp"] = ramp
         case = from_dict(raw)
         r = Run(case, str(out), Distributor(comm, axis=case.parallel.axis), quiet=True,
                 restart=restart)
         r.run()
         return r
 
-    a, b = shared_tmp / "stopped", shared_tmp / "straight"
-    run(a, 0.06)
+    a, b = shared_tmp / f"stopped{ramp}", shared_tmp / f"straight{ramp}"
+    run(a, stop)
     ra = run(a, 0.12, restart=True)
     rb = run(b, 0.12)
     ok, msg = True, ""
@@ -115,4 +119,5 @@ def test_a_restart_continues_the_inflow_on_any_number_of_ranks(comm, shared_tmp)
     ok, msg = comm.bcast((ok, msg), root=0)
     assert ok, msg
     assert ra.summary()["inlets"] == rb.summary()["inlets"]
+    assert rb.summary()["inlets"]["in"]["created"] == (20 if ramp == 0 else 10)
     assert ra.summary()["outlets"] == rb.summary()["outlets"]
