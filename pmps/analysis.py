@@ -292,20 +292,33 @@ def mass_balance(run_dir, window, l0, q_in="q_in", q_out="q_out", created="creat
 
 def steady_balance(run_dir, l0, q_inlet, length=1.0, tol=0.02, step=0.1, **columns):
     """The first window [t, t + length] (t on a ``step`` grid) over which an open flow
-    balances: the outflow gauge's mean within ``tol`` of the inflow gauge's, the
-    particles the outlet removed (times l0^2, per second) within ``tol`` of the inlet's
-    discharge ``q_inlet`` [m^2/s] (the created count moves in whole rows: it is reported,
-    not tested), and the water's volume changing by less than ``tol`` q_inlet per second
-    (the frames nearest the window's ends).  Returns (t, mass_balance of that window) or (None, the last window's)
-    when no window balances; ``columns`` name the gauges as mass_balance takes them."""
-    end = read_probes(run_dir)["time"][-1]
+    balances: the outflow gauge's mean within ``tol`` of the inflow gauge's over the
+    window and within 2 ``tol`` over each of its halves (a window that straddles the
+    start-up's overshoot can balance on average), the particles the outlet removed
+    (times l0^2, per second) within ``tol`` of the inlet's discharge ``q_inlet``
+    [m^2/s] (the created count moves in whole rows: it is reported, not tested), and the
+    water's volume changing by less than ``tol`` q_inlet per second (the frames nearest
+    the window's ends).  Returns (t, mass_balance of that window) or (None, the last
+    window's) when no window balances; ``columns`` name the gauges as mass_balance takes
+    them."""
+    pr = read_probes(run_dir)
+    end = pr["time"][-1]
+    q_in, q_out = columns.get("q_in", "q_in"), columns.get("q_out", "q_out")
+
+    def halves_balance(t0):
+        for a in (t0, t0 + 0.5 * length):
+            m = (pr["time"] >= a - 1e-9) & (pr["time"] <= a + 0.5 * length + 1e-9)
+            if abs(pr[q_out][m].mean() / pr[q_in][m].mean() - 1) >= 2 * tol:
+                return False
+        return True
+
     t, last = 0.0, None
     while t + length <= end + 1e-9:
         mb = mass_balance(run_dir, (t, t + length), l0, **columns)
         last = mb
         if (abs(mb["q_out"] / mb["q_in"] - 1) < tol
                 and abs(mb["q_removed"] / q_inlet - 1) < tol
-                and abs(mb["volume_drift"]) < tol * q_inlet):
+                and abs(mb["volume_drift"]) < tol * q_inlet and halves_balance(t)):
             return t, mb
         t = round(t + step, 9)
     return None, last
