@@ -38,7 +38,7 @@ def sec_spillway(b):
            f"`cases/spillway.yaml` (USACE-WES crest, Hd = {HD} m, inflow 0.1025 m/s), 2 ranks, "
            f"to {S['spillway_end']:g} s. Steady from t_s, the first time on a 0.1 s grid after "
            "which one second balances (`pmps.analysis.steady_balance`: the q_out gauge's mean "
-           "within 2 % of q_in's, the particles the outlet removed within 2 % of the inlet's "
+           "within 2 % of q_in's, and within 4 % over each half second, the particles the outlet removed within 2 % of the inlet's "
            f"discharge {Q_INLET:.4g} m²/s); the figures of that second; the head gauge "
            "(4 Hd upstream) over Hd; cost = loop time per simulated second.\n",
            table(["l0 [mm]", "status", "particles", "steps", "wall [s]", "s per sim. s",
