@@ -126,21 +126,11 @@ _SHARES = {}
 
 
 def _shares(case, m, parts, dist):
-    """The wall particles' surface shares for monitor m (gid sorted, A, B) over all ranks,
-    computed on rank 0 on the first call for a case and broadcast (collective)."""
-    have = _SHARES.get(m.name)
-    if have is not None and have[0] is case:
-        return have[1]
-    got = _wall_rows(case, parts, dist)
-    table = None
-    if got is not None:
-        x, gid, wall = got
-        lines = [wall_polyline(w) for w in case.walls]
-        A, B = surface_shares(lines, case.l0, x, wall, m.box)
-        table = (gid, A, B)
-    table = dist.bcast(table)
-    _SHARES[m.name] = (case, table)
-    return table
+    """The wall particles' surface shares for monitor m (gid sorted, A, B) over all ranks
+    (collective on the first call for a case)."""
+    def build(x, gid, wall, lines):
+        return (gid, *surface_shares(lines, case.l0, x, wall, m.box))
+    return _wall_table(m.name, case, parts, dist, build)
 
 
 def face_sums(case, k, parts, dist):
@@ -148,7 +138,12 @@ def face_sums(case, k, parts, dist):
     face: L_j the stretch of the face that particle j stands for
     (:func:`pmps.boundaries.solids.face_shares`); the sums over all ranks give the face's
     mean pressure (collective on the first call for a case, as the table is made)."""
-    gid, L = _face_table(case, k, parts, dist)
+    pr = case.probes[k]
+
+    def build(x, gid, wall, lines):
+        L = face_shares(lines, case.l0, x, wall, pr.position, pr.face)
+        return gid[L > 0], L[L > 0]
+    gid, L = _wall_table(("face", k), case, parts, dist, build)
     own = is_wall_row(parts.kind)
     g = parts.gid[own]
     at = np.minimum(np.searchsorted(gid, g), max(len(gid) - 1, 0))
@@ -157,36 +152,26 @@ def face_sums(case, k, parts, dist):
     return float(w @ parts.p[own][hit]), float(w.sum())
 
 
-def _face_table(case, k, parts, dist):
-    """Probe k's face: the sorted global ids of the wall particles it covers and the length
-    each stands for, computed on rank 0 on the first call for a case and broadcast."""
-    have = _SHARES.get(("face", k))
+def _wall_table(key, case, parts, dist, build):
+    """A table over every rank's wall particles, made once per case and key: rank 0
+    gathers them (x, gid, wall; sorted by gid) and calls build(x, gid, wall, lines), the
+    result is broadcast (collective on the first call)."""
+    have = _SHARES.get(key)
     if have is not None and have[0] is case:
         return have[1]
-    got = _wall_rows(case, parts, dist)
-    table = None
-    if got is not None:
-        x, gid, wall = got
-        pr = case.probes[k]
-        lines = [wall_polyline(w) for w in case.walls]
-        L = face_shares(lines, case.l0, x, wall, pr.position, pr.face)
-        table = (gid[L > 0], L[L > 0])
-    table = dist.bcast(table)
-    _SHARES[("face", k)] = (case, table)
-    return table
-
-
-def _wall_rows(case, parts, dist):
-    """Rank 0: every rank's wall particles (x, gid, wall), sorted by gid; others: None."""
     rows = is_wall_row(parts.kind)
     got = dist.gather((parts.x[rows], parts.gid[rows], parts.wall[rows]))
-    if got is None:
-        return None
-    x = np.concatenate([g[0] for g in got]).reshape(-1, case.dim)
-    gid = np.concatenate([g[1] for g in got])
-    wall = np.concatenate([g[2] for g in got])
-    order = np.argsort(gid)
-    return x[order], gid[order], wall[order]
+    table = None
+    if got is not None:
+        x = np.concatenate([g[0] for g in got]).reshape(-1, case.dim)
+        gid = np.concatenate([g[1] for g in got])
+        wall = np.concatenate([g[2] for g in got])
+        order = np.argsort(gid)
+        table = build(x[order], gid[order], wall[order],
+                      [wall_polyline(w) for w in case.walls])
+    table = dist.bcast(table)
+    _SHARES[key] = (case, table)
+    return table
 
 
 GAUGES = {"elevation": elevation, "flux": flux, "created": running_count,

@@ -1,5 +1,7 @@
 """Small cases shared by the tests."""
 
+import numpy as np
+
 
 def small_tank(l0=0.01, width=0.2, depth=0.1, end=0.1, preset="original", **scheme):
     """A small hydrostatic tank case (dict); the original scheme (with its safeguards) unless
@@ -33,3 +35,19 @@ def pmps_cli(*args):
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     return subprocess.run([venv_python(), "-m", "pmps", *map(str, args)], capture_output=True,
                           text=True, cwd=ROOT, env=env, timeout=300)
+
+
+class SerialDist:
+    """The collective reductions of pmps.parallel's distributor, on one rank."""
+
+    def max(self, v):
+        return v
+
+    def sum(self, v):
+        return np.array(v, copy=True) if isinstance(v, np.ndarray) else v
+
+    def gather(self, obj):
+        return [obj]
+
+    def bcast(self, obj):
+        return obj

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import yaml
 
-from helpers import ROOT, pmps_cli, small_tank
+from helpers import ROOT, SerialDist, pmps_cli, small_tank
 from pmps import geometry
 from pmps.analysis import impact_figures, read_probes
 from pmps.boundaries.shapes import wall_polyline
@@ -17,16 +17,6 @@ from pmps.particles import WALL, Particles
 
 IMPACT = ROOT / "cases" / "dam_impact.yaml"
 
-
-class SerialDist:
-    def sum(self, v):
-        return v
-
-    def gather(self, obj):
-        return [obj]
-
-    def bcast(self, obj):
-        return obj
 
 
 def _walls(case):

@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from helpers import small_tank
+from helpers import SerialDist, small_tank
 from pmps.analysis import high_pass_rms, monitor_reference_error
 from pmps.case import from_dict
 from pmps.boundaries.penetration import WallLines
@@ -27,21 +27,6 @@ L0 = 0.01
 A = 0.146          # dam-break column width [m]
 G = 9.81
 
-
-class SerialDist:
-    """The collective reductions of pmps.parallel's distributor, on one rank."""
-
-    def max(self, v):
-        return v
-
-    def sum(self, v):
-        return np.array(v, copy=True) if isinstance(v, np.ndarray) else v
-
-    def gather(self, obj):
-        return [obj]
-
-    def bcast(self, obj):
-        return obj
 
 
 class OtherRankDist(SerialDist):

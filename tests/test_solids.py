@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from helpers import ROOT
+from helpers import ROOT, SerialDist
 from pmps import geometry
 from pmps.boundaries.shapes import wall_polyline
 from pmps.boundaries.solids import covered, surface_shares
@@ -96,16 +96,6 @@ def test_walls_apart_are_untouched():
     assert not covered(x[solid], wall[solid], lines, L0).any()
     assert (wall[solid] == 1).sum() == 36
 
-
-class SerialDist:
-    def sum(self, v):
-        return v
-
-    def gather(self, obj):
-        return [obj]
-
-    def bcast(self, obj):
-        return obj
 
 
 def test_force_monitors_sum_hydrostatic_wall_pressure():

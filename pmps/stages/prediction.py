@@ -21,12 +21,15 @@ class Prediction:
         self.viscous = setup.c.nu > 0.0
         self.walls = None
         if self.viscous and setup.scheme.viscous_wall == "mirrored" and setup.case.walls:
+            from ..boundaries.segment_grid import SegmentGrid
             from ..boundaries.shapes import wall_polyline
+            case = setup.case
             self.walls = []
-            for w in setup.case.walls:
+            for w in case.walls:
                 line = wall_polyline(w)
-                a, b = line.segments()
-                self.walls.append((a, b, line.outward_normals()))
+                grid = SegmentGrid(*line.segments(), 2.0 * case.l0, case.domain.lower,
+                                   case.domain.upper)
+                self.walls.append((grid, line.outward_normals()))
 
     def __call__(self, st):
         c, p, dt = self.c, st.parts, st.dt
@@ -46,13 +49,12 @@ class Prediction:
         """The wall entry of every local solid particle (-1 else) and the depths of
         :func:`pmps.operators.laplacian_no_slip`: normal distances to the nearest segment
         of a wall (so a periodic image beyond a wall's end is measured as on it)."""
-        from ..boundaries.shapes import distance_to_segments
         (wall,) = st.exchange(st.parts.wall)
         solid = np.where(is_solid(st.kind), wall, -1).astype(np.int64)
         depth = np.zeros((len(st.x), 1 + len(self.walls)))
-        for k, (a, b, nout) in enumerate(self.walls):
-            _, seg = distance_to_segments(st.x, a, b)
-            front = -np.einsum("ij,ij->i", st.x - a[seg], nout[seg])   # > 0 on the fluid side
+        for k, (grid, nout) in enumerate(self.walls):
+            _, seg = grid.nearest(st.x)
+            front = -np.einsum("ij,ij->i", st.x - grid.a[seg], nout[seg])   # > 0 on the fluid side
             depth[:, 1 + k] = front
             own = solid == k
             depth[own, 0] = -front[own]

@@ -14,20 +14,10 @@ from pmps.parallel import Distributor
 from pmps.particles import Particles
 from pmps.run import Run
 
-from helpers import ROOT
+from helpers import ROOT, SerialDist
 
 pytestmark = pytest.mark.mpi
 
-
-class SerialDist:
-    def sum(self, v):
-        return v
-
-    def gather(self, obj):
-        return [obj]
-
-    def bcast(self, obj):
-        return obj
 
 
 def test_force_monitors_match_a_serial_sum(comm, shared_tmp):
