@@ -33,6 +33,9 @@ physics:
   gravity: [0.0, -9.81]
 scheme:
   preset: improved
+  # the pull of the 1 ms step at every step: still water stays still when dt_max is
+  # lowered (docs/schemes.md, "The pull and the time step")
+  gamma_step: 1.0e-3
 time:
   end: 2.0
   courant: 0.2

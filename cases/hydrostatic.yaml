@@ -30,6 +30,9 @@ scheme:
   # its safeguards run with --set scheme.preset=original.
   # Any scheme key given here overrides the preset (python -m pmps keys lists them).
   preset: improved
+  # the pull of the 1 ms step at every step: still water stays still when dt_max is
+  # lowered (docs/schemes.md, "The pull and the time step")
+  gamma_step: 1.0e-3
 time:
   end: 2.0
   courant: 0.2

@@ -24,6 +24,9 @@ walls:
       - line: [0.6, 0.65]
 scheme:
   preset: improved
+  # the pull of the 1 ms step at every step: still water stays still when dt_max is
+  # lowered (docs/schemes.md, "The pull and the time step")
+  gamma_step: 1.0e-3
 time:
   end: 2.0
   courant: 0.2

@@ -104,3 +104,16 @@ def test_the_pull_does_not_jump_on_a_step_shortened_to_land(comm):
     a_full = st.source(s) - full
     s.dt = 0.5 * s.dt_nominal
     np.testing.assert_allclose(st.source(s) - half, 4 * a_full, rtol=1e-9, atol=1e-9)
+
+
+def test_gamma_step_makes_the_pull_independent_of_the_step(comm):
+    """scheme.gamma_step: the pull's part of b is gamma/gamma_step^2 (rho/n0)(n^t - n0)
+    whatever this step's dt and the step the limits chose; without it, gamma/dt^2."""
+    st = stepper(comm, 2, preset="improved", gamma_step=2.0e-3)
+    s = st.state
+    s.n_star = s.n_start.copy()                           # alpha part off: the pull alone
+    err = np.where(s.fluid_owned, s.n_start - st.c.n0, 0.0)
+    want = st.c.rho / 2.0e-3 ** 2 / st.c.n0 * 0.05 * err
+    for dt, nominal in ((1e-3, 1e-3), (2.5e-4, 1e-3), (2.5e-4, 2.5e-4)):
+        s.dt, s.dt_nominal = dt, nominal
+        np.testing.assert_allclose(st.source(s), want, rtol=1e-12, atol=0)

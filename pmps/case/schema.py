@@ -230,6 +230,13 @@ class Scheme:
     alpha: float = key("float0+", 0.2, "step+relax: weight of the step term (n* - n^t).")
     gamma: float = key("float0+", 0.05, "step+relax and mixed: weight of the pull of n^t "
                        "back to n0.")
+    gamma_step: float | None = key("float+", None, "step+relax, mixed and div+relax: the time "
+                                   "step at which gamma is the pull's weight; at a step dt the "
+                                   "pull is gamma (dt/gamma_step)^2, so its pressure, rho "
+                                   "gamma/gamma_step^2 (n^t - n0)/n0 inverted by the Laplacian, "
+                                   "does not grow as the step shrinks (docs/schemes.md, \"The "
+                                   "pull and the time step\"); default: gamma at every step the "
+                                   "limits choose.", "s")
     relax_smoothing: bool = key("bool", False, "step+relax, mixed and div+relax: the gamma "
                                 "term uses the Shepard average of n^t - n0 over the "
                                 "non-surface fluid neighbours within re_lap instead of the "

@@ -1,7 +1,8 @@
 """PPE source terms: the right-hand side b of -<lap P> = b for every owned row (method.md
 section 3), scheme.source.  b = (rho/dt^2) S / n0 with the S of each class's ``doc``;
 the pull gamma (n^t - n0) is scaled by the step the limits chose (``dt_nominal``), not by
-a step shortened to land on an output time (docs/schemes.md, "Steps that land").
+a step shortened to land on an output time (docs/schemes.md, "Steps that land"), or with
+scheme.gamma_step by a fixed step, so that its pressure does not depend on dt.
 
 A class lists in ``needs`` what the step must compute for it: ``n_start`` is n^t, the
 number density at the step's start.
@@ -52,8 +53,8 @@ class _Relaxed(_Source):
             err = ops.shepard_average(st.x_start, e, st.wide_start.ptr, st.wide_start.idx,
                                       st.n, st.fluid & ~free, c.re_lap, c.kernel)
         # as a share of the b of this step's dt: the pull's pressure does not jump when
-        # a step is shortened to land on an output time
-        ratio = (st.dt / st.dt_nominal) ** 2
+        # a step is shortened to land on an output time, nor (gamma_step) when dt changes
+        ratio = (st.dt / (s.gamma_step or st.dt_nominal)) ** 2
         return np.where(st.fluid_owned, ratio * s.gamma * err, 0.0)
 
     def divergence(self, st):
