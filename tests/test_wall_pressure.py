@@ -35,3 +35,87 @@ def test_wall_extrapolation_matches_twin_and_is_exact_for_hydrostatics(x2, kerne
                                        RE_N, kernel, 1000.0, g)
     has = np.array([(fluid & (r[i] < RE_N) & (np.arange(n) != i)).any() for i in range(n)])
     np.testing.assert_allclose(out[rows & has], ph[rows & has], rtol=1e-12)
+
+
+# ---------------------------------------------------------------------------
+# scheme.wall_pressure = corners: the concave corners' hydrostatic rows
+# ---------------------------------------------------------------------------
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_hydrostatic_rhs_matches_twin_and_balances_the_rows_on_hydrostatics(x2, kernel):
+    from pmps import operators
+    from pmps.boundaries.wall_pressure import hydrostatic_rhs
+    rng = np.random.default_rng(7)
+    n = len(x2)
+    rows = rng.random(n) > 0.5
+    in_lap = rng.random(n) > 0.2          # some neighbours (dummies) not in the Laplacian
+    g, rho, coef = np.array([0.0, -9.81]), 1000.0, 0.7
+    ptr, idx = nlist(x2, n, RE_LAP)
+    _, _, w = operators.densities(x2, ptr, idx, n, RE_N, RE_LAP, kernel)
+    b = hydrostatic_rhs(x2, w, ptr, idx, n, rows, in_lap, coef, rho, g)
+    _, r = pair_vectors(x2)
+    ph = rho * 9.81 * (0.3 - x2[:, 1]) + 123.0      # any constant
+    for i in range(n):
+        wi = w_np(r[i], RE_LAP, kernel) * in_lap
+        wi[i] = 0.0
+        if not rows[i]:
+            assert b[i] == 0.0
+            continue
+        want = coef * rho * (wi * ((x2[i] - x2) @ g)).sum()
+        assert b[i] == pytest.approx(want, rel=1e-12, abs=1e-9)
+        # the row -<lap P>_i = coef sum_j w_ij (P_i - P_j) holds for hydrostatic P
+        assert coef * (wi * (ph[i] - ph)).sum() == pytest.approx(b[i], rel=1e-9, abs=1e-6)
+
+
+@pytest.mark.parametrize("name, want", [
+    ("block_tank", [(-0.005, -0.005), (0.255, -0.005), (0.345, -0.005), (0.605, -0.005)]),
+    ("hydrostatic", [(-0.005, -0.005), (0.605, -0.005)]),
+    ("u_tank", [])])
+def test_concave_corner_particles_are_those_that_stand_for_no_surface(name, want):
+    from helpers import ROOT
+    from pmps import geometry
+    from pmps.boundaries.wall_pressure import corner_particles
+    from pmps.case import load
+    from pmps.particles import WALL
+    case = load(ROOT / "cases" / f"{name}.yaml", [])
+    x, kind, wall = geometry.generate(case)[:3]
+    w = kind == WALL
+    got = x[w][corner_particles(case, x[w], wall[w])]
+    assert len(got) == len(want)
+    for p in want:
+        assert np.linalg.norm(got - p, axis=1).min() < 1e-9, p
+
+
+def test_corners_change_only_the_corner_rows_source(comm):
+    """One step of the small improved tank with wall_pressure corners and ppe: the same PPE
+    matrix, the same right-hand side except at the tank's two bottom corners' rows, whose
+    entries are hydrostatic_rhs's (positive: the corner lies below its neighbours)."""
+    from helpers import small_tank
+    from pmps.boundaries.wall_pressure import hydrostatic_rhs
+    from pmps.case import from_dict
+    from pmps.initial import initial_particles
+    from pmps.integrator import Stepper
+    from pmps.parallel import Distributor
+    if comm.size > 1:
+        pytest.skip("one rank")
+    runs = {}
+    for wp in ("corners", "ppe"):
+        case = from_dict(small_tank(preset="improved", wall_pressure=wp))
+        dist = Distributor(comm, axis=case.parallel.axis)
+        s = Stepper(case, dist, initial_particles(case, dist))
+        s.step()
+        runs[wp] = s
+    a, b = runs["corners"].state, runs["ppe"].state
+    sa, sb = a.system, b.system
+    assert np.array_equal(sa.cols, sb.cols) and np.array_equal(sa.vals, sb.vals)
+    x = a.parts.x[sa.rows]
+    corner = ((np.abs(x[:, 1] + 0.005) < 1e-9)
+              & ((np.abs(x[:, 0] + 0.005) < 1e-9) | (np.abs(x[:, 0] - 0.205) < 1e-9)))
+    assert corner.sum() == 2
+    assert np.array_equal(sa.rhs[~corner], sb.rhs[~corner])
+    assert (sa.rhs[corner] > 0).all() and not np.allclose(sa.rhs[corner], sb.rhs[corner])
+    c = runs["corners"].c
+    rows = np.zeros(a.n, bool)
+    rows[np.flatnonzero(sa.rows)[corner]] = True
+    want = hydrostatic_rhs(a.x, a.w_lap, a.wide.ptr, a.wide.idx, a.n, rows, a.in_ppe,
+                           c.lap_coef, c.rho, c.gravity)
+    np.testing.assert_array_equal(sa.rhs[corner], want[rows])

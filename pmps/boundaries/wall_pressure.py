@@ -1,6 +1,12 @@
-"""scheme.wall_pressure = extrapolated: the active, free wall particles take the fluid
-pressure carried to them hydrostatically (Adami et al. 2012) instead of their own PPE
-row's value; the wall rows stay in the PPE."""
+"""scheme.wall_pressure: how the wall particles' pressure is found.
+
+- extrapolated: the active, free wall particles take the fluid pressure carried to them
+  hydrostatically (Adami et al. 2012) instead of their own PPE row's value; the wall rows
+  stay in the PPE.
+- corners: every wall row solves its own PPE row, except that the row of a concave
+  corner's wall particle (one that stands for no stretch of the union's surface) asks
+  for hydrostatics instead of the step source (:class:`ConcaveCorners`).
+"""
 from __future__ import annotations
 
 import numba
@@ -8,6 +14,8 @@ import numpy as np
 
 from ..kernels import dist2, weight
 from ..particles import is_wall_row
+from .shapes import wall_polyline
+from .solids import surface_shares
 
 
 class ExtrapolatedWallPressure:
@@ -52,3 +60,85 @@ def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rh
         if sw > 0.0:
             out[i] = swp / sw
     return out
+
+
+class ConcaveCorners:
+    """The concave corners' wall particles and their PPE rows (scheme.wall_pressure =
+    corners).
+
+    A wall particle where two exposed surfaces meet at a concave corner (the tank's
+    bottom corners, a block's feet on the floor) stands for no stretch of surface
+    (:func:`pmps.boundaries.solids.surface_shares` gives it none).  Its fluid lies in one
+    quadrant, so the step source alpha (n* - n^t) that lifts a flat wall's particle to the
+    pressure of the surface in front of it is a fraction of a flat wall's there (the
+    settling water approaches it obliquely, from one side), and the particle read
+    2.6-2.8 % below rho g (depth) in still water.  Its row asks instead for the pressure
+    its Laplacian neighbours carry to it hydrostatically (:func:`hydrostatic_rhs`); the
+    matrix is unchanged (still symmetric).  The walls do not move (a wall's velocity lies
+    along it), so g is the only acceleration.
+    """
+
+    def __init__(self, setup):
+        self.case, self.c, self.dist = setup.case, setup.c, setup.dist
+        self.gids = None       # sorted global ids of the corner particles (every rank)
+
+    def mask(self, parts):
+        """Owned particles that are concave-corner wall particles (collective the first
+        time: rank 0 gathers the wall rows, finds them and broadcasts their ids)."""
+        rows = is_wall_row(parts.kind)
+        if self.gids is None:
+            got = self.dist.gather((parts.x[rows], parts.gid[rows], parts.wall[rows]))
+            table = None
+            if got is not None:
+                x = np.concatenate([g[0] for g in got]).reshape(-1, self.case.dim)
+                gid = np.concatenate([g[1] for g in got])
+                wall = np.concatenate([g[2] for g in got])
+                table = np.sort(gid[corner_particles(self.case, x, wall)])
+            self.gids = self.dist.bcast(table)
+        return rows & np.isin(parts.gid, self.gids)
+
+    def source(self, st, rhs):
+        """rhs with the corner rows' entries replaced by their hydrostatic right-hand side."""
+        rows = self.mask(st.parts)
+        if not rows.any():
+            return rhs
+        c = self.c
+        b = hydrostatic_rhs(st.x, st.w_lap, st.wide.ptr, st.wide.idx, st.n, rows, st.in_ppe,
+                            c.lap_coef, c.rho, c.gravity)
+        return np.where(rows, b, rhs)
+
+
+def corner_particles(case, x, wall):
+    """Mask of the wall particles x (N, 2) of walls ``wall`` (N,) that stand for no
+    stretch of the union's uncovered surface: the concave corners' particles."""
+    if case.dim != 2 or len(x) == 0:
+        return np.zeros(len(x), bool)
+    A, _ = surface_shares([wall_polyline(w) for w in case.walls], case.l0, x, wall)
+    return ~(np.abs(A) > 0).any(axis=1)
+
+
+@numba.njit(cache=True)
+def hydrostatic_rhs(x, w_pair, indptr, indices, nrows, rows, in_lap, coef, rho, g):
+    """The right-hand side that makes row i of the PPE (-<lap P>_i = b_i, the rows of
+    :func:`pmps.stages.pressure.ppe_rows`) hold for hydrostatic pressure,
+    P_i - P_j = rho g.(x_i - x_j):  b_i = coef rho sum_j w_ij g.(x_i - x_j) over its
+    Laplacian neighbours j (``w_pair`` the pair weights of the CSR, ``in_lap`` who takes
+    part).  Solved with the others, P_i is then the weighted mean of its neighbours'
+    P_j + rho g.(x_i - x_j).  Rows without ``rows[i]`` get 0."""
+    dim = x.shape[1]
+    b = np.zeros(nrows)
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        acc = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            w = w_pair[q]
+            if w == 0.0 or not in_lap[j]:
+                continue
+            h = 0.0
+            for a in range(dim):
+                h += g[a] * (x[i, a] - x[j, a])
+            acc += w * h
+        b[i] = coef * rho * acc
+    return b

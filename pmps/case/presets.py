@@ -13,7 +13,8 @@ PRESETS = {
         "scheme": dict(kernel="wendland", wall_model="single_layer", source="step+relax",
                        relaxation=1.0, surface_rule="two_radius", regularisation="shifting",
                        clamp_negative=False, collision=False, gradient="corrected",
-                       wall_surface="near_surface", re_lap=3.1),
+                       wall_surface="near_surface", re_lap=3.1,
+                       wall_pressure="corners"),
         "time": dict(courant=0.6),
     },
     # Koshizuka & Oka (1996) with the safeguards of method.md section 8
@@ -21,7 +22,7 @@ PRESETS = {
         "scheme": dict(kernel="mps", wall_model="dummy", source="original", relaxation=0.2,
                        surface_rule="single", regularisation="none", clamp_negative=True,
                        collision=True, gradient="original", wall_surface="density",
-                       re_lap=4.0),
+                       re_lap=4.0, wall_pressure="ppe"),
         "time": dict(courant=0.4),
     },
 }
