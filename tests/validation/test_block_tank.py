@@ -7,10 +7,10 @@ Where the block meets the floor the two walls are one solid (pmps.boundaries.sol
 before, the block's base row and the floor's row under it were buried, P = 0, and the
 wall particles beside them read 20-59 % low.  At t = 2 s every wall particle of the block
 and the floor reads rho g (depth) within 2 % (depth from the frame's water level,
-pmps.analysis.water_level), except the concave corners' particles (the tank's two and the
-block's two feet), which stand for no stretch of surface (the force monitors give them
-none) and read 2.6-2.8 % low: that part of the issue's target is not met (the strict
-xfail below says so until it is).  The force monitors against hydrostatics, their means
+pmps.analysis.water_level), the concave corners' particles too (the tank's two and the
+block's two feet: they stand for no stretch of surface, and with scheme.wall_pressure
+corners, the improved default, their PPE rows ask for hydrostatics; with ppe they read
+2.6-2.8 % low).  The force monitors against hydrostatics, their means
 over t in [0.5, 2] s: the left wall rho g H^2 / 2 and its moment rho g H^3 / 6 about its
 foot within 1 %, the block's downward load rho g (H - 0.1) 0.1 within 2 % and no net
 sideways load (under 1 % of it); no fluid particle behind a wall row at any step."""
@@ -83,8 +83,6 @@ def test_block_and_floor_wall_particles_read_hydrostatic(block_run):
     assert r["penetration"] == 0, r
 
 
-@pytest.mark.xfail(strict=True, reason="issue 16: the concave corners' wall particles read "
-                   "2.6-2.8 % low (the tank's own corners as much as the block's feet)")
 def test_concave_corner_wall_particles_read_hydrostatic(block_run):
     assert block_run["corner"]["worst"] < 0.02, block_run
 
