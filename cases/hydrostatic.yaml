@@ -25,7 +25,8 @@ physics:
   gravity: [0.0, -9.81]
 scheme:
   # The paper's improved scheme: one wall layer, step+relax source, two-radius surface
-  # rule, Wendland kernel, corrected gradient, near-surface wall rule, shifting, re_lap 3.1
+  # rule, Wendland kernel, corrected gradient, near-surface wall rule, shifting, re_lap 3.1,
+  # hydrostatic rows at the concave corners
   # (its figures here: docs/validation.md).  For the original Koshizuka-Oka scheme with
   # its safeguards run with --set scheme.preset=original.
   # Any scheme key given here overrides the preset (python -m pmps keys lists them).
