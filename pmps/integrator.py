@@ -173,7 +173,7 @@ class Stepper:
         with self.timers.phase("operators"):
             fluid_rule = self.surface_rule(st)          # then the walls' rules; dummy rows
             st.surface = self.boundaries.surface(st, fluid_rule) & st.in_ppe_owned  # have no row
-            rhs = self.source(st)
+            rhs = self.boundaries.source(st, self.source(st))   # corner rows
         st.p, st.surface = self.pressure(st, rhs)      # numbering, rows, solve
         with self.timers.phase("operators"):
             self.boundaries.after_solve(st)            # wall pressure

@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from helpers import ROOT, pmps_cli
+from helpers import ROOT, SerialDist, pmps_cli
 from pmps import geometry
 from pmps.boundaries.openings import InletRows
 from pmps.case import CaseError, from_dict, load
@@ -18,7 +18,6 @@ from pmps.monitors import monitor_values
 from pmps.particles import FLUID, INFLOW, INFLOW_BACK, KIND_NAMES, WALL, Particles, is_inflow
 from pmps.stages.pressure import dirichlet_rhs
 
-from test_monitors import SerialDist
 
 CHANNEL = ROOT / "cases" / "channel.yaml"
 L0 = 0.005
@@ -249,12 +248,19 @@ def test_the_channel_makes_rows_removes_with_fresh_ids_and_keeps_its_volume(tmp_
     assert abs(m["q_removed"] / m["q_created"] - 1.0) < 0.1, m
 
 
-def test_a_restart_continues_the_inflow_exactly(tmp_path):
+def stopped_and_straight(tmp_path, stop, end, *extra):
+    """The channel run to ``end`` twice: stopped at ``stop`` and restarted, and straight
+    through (each must finish); their run directories."""
     a, b = tmp_path / "stopped", tmp_path / "straight"
-    assert pmps_cli(CHANNEL, "--out", a, "--set", "time.end=0.1", *SHORT).returncode == 0
-    r = pmps_cli(CHANNEL, "--out", a, "--set", "time.end=0.15", "--restart", *SHORT)
+    assert pmps_cli(CHANNEL, "--out", a, "--set", f"time.end={stop}", *SHORT, *extra).returncode == 0
+    r = pmps_cli(CHANNEL, "--out", a, "--set", f"time.end={end}", "--restart", *SHORT, *extra)
     assert r.returncode == 0, r.stderr
-    assert pmps_cli(CHANNEL, "--out", b, "--set", "time.end=0.15", *SHORT).returncode == 0
+    assert pmps_cli(CHANNEL, "--out", b, "--set", f"time.end={end}", *SHORT, *extra).returncode == 0
+    return a, b
+
+
+def test_a_restart_continues_the_inflow_exactly(tmp_path):
+    a, b = stopped_and_straight(tmp_path, 0.1, 0.15)
     fa, fb = read_frames(a / "state.h5"), read_frames(b / "state.h5")
     assert [f["time"] for f in fa] == [f["time"] for f in fb]
     for x, y in zip(fa, fb):
@@ -289,12 +295,7 @@ def test_a_restart_with_a_varying_time_step_continues_the_inflow(tmp_path):
     columns' travel is summed over unequal steps, and the restarted run still makes the
     same particles with the same ids (its frames after the restart fall at other times,
     so the final frames are compared)."""
-    var = ("--set", "time.courant=0.02")
-    a, b = tmp_path / "stopped", tmp_path / "straight"
-    assert pmps_cli(CHANNEL, "--out", a, "--set", "time.end=0.05", *SHORT, *var).returncode == 0
-    r = pmps_cli(CHANNEL, "--out", a, "--set", "time.end=0.12", "--restart", *SHORT, *var)
-    assert r.returncode == 0, r.stderr
-    assert pmps_cli(CHANNEL, "--out", b, "--set", "time.end=0.12", *SHORT, *var).returncode == 0
+    a, b = stopped_and_straight(tmp_path, 0.05, 0.12, "--set", "time.courant=0.02")
     fb = read_frames(b / "state.h5")
     dts = [(g["time"] - f["time"]) / (g["step"] - f["step"]) for f, g in zip(fb, fb[1:])]
     assert max(dts) > 1.01 * min(dts), dts                 # the time step did vary

@@ -13,7 +13,7 @@ from pmps.case import CaseError, from_dict
 from pmps.io.hdf5 import read_frames
 from pmps.particles import is_inflow
 
-from test_openings import CHANNEL, L0, SHORT, _inlet, channel
+from test_openings import L0, _inlet, channel, stopped_and_straight
 
 
 def test_a_ramp_starts_from_rest_and_its_travel_is_the_integral_of_its_speed():
@@ -49,12 +49,7 @@ def test_a_restart_within_the_ramp_continues_the_inflow_exactly(tmp_path):
     """A ramp of 0.2 s, stopped at 0.1 s and restarted to 0.3 s: the same frames, ids,
     kinds, inlet state and counts as the run that did not stop; the rows made follow
     the ramped travel U (t - T/2) = 0.02 m at 0.3 s, 4 rows of 10 columns (6 without)."""
-    ramp = ("--set", "inlets.0.ramp=0.2")
-    a, b = tmp_path / "stopped", tmp_path / "straight"
-    assert pmps_cli(CHANNEL, "--out", a, "--set", "time.end=0.1", *SHORT, *ramp).returncode == 0
-    r = pmps_cli(CHANNEL, "--out", a, "--set", "time.end=0.3", "--restart", *SHORT, *ramp)
-    assert r.returncode == 0, r.stderr
-    assert pmps_cli(CHANNEL, "--out", b, "--set", "time.end=0.3", *SHORT, *ramp).returncode == 0
+    a, b = stopped_and_straight(tmp_path, 0.1, 0.3, "--set", "inlets.0.ramp=0.2")
     fa, fb = read_frames(a / "state.h5"), read_frames(b / "state.h5")
     assert [f["time"] for f in fa] == [f["time"] for f in fb]
     for x, y in zip(fa, fb):

@@ -4,6 +4,8 @@ Each boundary is an object that defines only the hooks it needs:
 
 - ``surface(st, flags) -> flags``: Dirichlet (P = 0) flags of the owned rows, after the
   fluid's surface rule;
+- ``source(st, rhs) -> rhs``: the PPE's right-hand side of the owned rows, after the
+  scheme's source (a concave corner's hydrostatic row);
 - ``after_solve(st)``: after the pressure solve (may replace ``st.p``);
 - ``after_move(st, x, u)``: the owned particles' new positions and velocities, in place;
 - ``after_step(parts, t)``: once the step is done (counts, checks);
@@ -32,9 +34,9 @@ from .inflow import Inlet
 from .outflow import BufferedOutlet, Outlet
 from .penetration import Penetration
 from .reflection import Reflection
-from .wall_pressure import ExtrapolatedWallPressure
+from .wall_pressure import ConcaveCorners, ExtrapolatedWallPressure
 
-HOOKS = ("surface", "after_solve", "after_move", "after_step", "remove", "create", "resume",
+HOOKS = ("surface", "source", "after_solve", "after_move", "after_step", "remove", "create", "resume",
          "state", "counts", "summary")
 
 
@@ -47,6 +49,11 @@ class Boundaries:
         for hook in self.hooks["surface"]:
             flags = hook(st, flags)
         return flags
+
+    def source(self, st, rhs):
+        for hook in self.hooks["source"]:
+            rhs = hook(st, rhs)
+        return rhs
 
     def after_solve(self, st):
         for hook in self.hooks["after_solve"]:
@@ -110,6 +117,8 @@ def build(setup, extra=()):
         if s.wall_pressure == "extrapolated":
             out.append(ExtrapolatedWallPressure(setup))
         if case.dim == 2:
+            if s.wall_pressure == "corners":
+                out.append(ConcaveCorners(setup))
             if s.wall_reflection:
                 out.append(Reflection(setup))
             out.append(Penetration(setup))

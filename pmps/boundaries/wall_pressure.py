@@ -98,7 +98,8 @@ class ConcaveCorners:
         return rows & np.isin(parts.gid, self.gids)
 
     def source(self, st, rhs):
-        """rhs with the corner rows' entries replaced by their hydrostatic right-hand side."""
+        """(hook) rhs with the corner rows' entries replaced by their hydrostatic
+        right-hand side."""
         rows = self.mask(st.parts)
         if not rows.any():
             return rhs
@@ -110,8 +111,8 @@ class ConcaveCorners:
 
 def corner_particles(case, x, wall):
     """Mask of the wall particles x (N, 2) of walls ``wall`` (N,) that stand for no
-    stretch of the union's uncovered surface: the concave corners' particles."""
-    if case.dim != 2 or len(x) == 0:
+    stretch of the union's uncovered surface: the concave corners' particles (2D)."""
+    if len(x) == 0:
         return np.zeros(len(x), bool)
     A, _ = surface_shares([wall_polyline(w) for w in case.walls], case.l0, x, wall)
     return ~(np.abs(A) > 0).any(axis=1)

@@ -12,7 +12,6 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from ..boundaries.wall_pressure import ConcaveCorners
 from ..ppe import PressureSolver
 
 
@@ -38,9 +37,6 @@ class Pressure:
         self.solver = PressureSolver(setup.dist.comm_for_petsc(), case.solver.prefix,
                                      case.solver.options, case.solver.reuse_preconditioner)
         self.iterations = []
-        # scheme.wall_pressure corners: the concave corners' rows ask for hydrostatics
-        self.corners = (ConcaveCorners(setup) if case.walls
-                        and case.scheme.wall_pressure == "corners" else None)
 
     def number(self, mask):
         """Global row numbers: this rank's rows are start, start+1, ...; -1 elsewhere."""
@@ -55,8 +51,6 @@ class Pressure:
         it becomes a surface particle."""
         c = self.c
         surface = st.surface
-        if self.corners is not None:
-            rhs = self.corners.source(st, rhs)
         diag_extra = np.full(st.n, self.compressibility * c.rho / st.dt ** 2)
         unknown = self.number(st.in_ppe_owned)
         rows = unknown >= 0
