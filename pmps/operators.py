@@ -298,7 +298,8 @@ def shepard_average(x, f, indptr, indices, nrows, use, re, kernel):
 
 
 @numba.njit(cache=True)
-def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, min_det):
+def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, min_det,
+                       own=False):
     """eq. 4 with the correction matrix (Randles & Libersky 1996; Khayyer & Gotoh 2011):
 
         <grad P>_i = C_i^-1 sum_j (P_j - P_hat_i) r_ij / |r_ij|^2 w_ij,
@@ -306,7 +307,8 @@ def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, 
 
     exact for a linear field on any arrangement but for the term (P_i - P_hat_i) C_i^-1
     sum_j r_ij/|r_ij|^2 w_ij of the minimum, which vanishes on the perfect lattice
-    (C_i = (n0/d) I there, where this is eq. 4).  Where det(C_i (d/n0)) < ``min_det`` (too few or one-sided
+    (C_i = (n0/d) I there, where this is eq. 4); with ``own`` P_i stands for P_hat_i and
+    the form is exact for a linear field.  Where det(C_i (d/n0)) < ``min_det`` (too few or one-sided
     neighbours: splashes) eq. 4 itself is used.  2D and 3D.
     """
     # the moments in scalars (2D: the third coordinate is 0): small numpy arrays for C and
@@ -317,7 +319,7 @@ def gradient_corrected(x, p, indptr, indices, nrows, use, re, kernel, n0, rows, 
     for i in range(nrows):
         if not rows[i]:
             continue
-        pmin = _row_minimum(x, p, indptr, indices, i, use, re)
+        pmin = p[i] if own else _row_minimum(x, p, indptr, indices, i, use, re)
         c00 = c01 = c02 = c11 = c12 = c22 = 0.0
         b0 = b1 = b2 = 0.0
         for q in range(indptr[i], indptr[i + 1]):
@@ -414,3 +416,89 @@ def gradient_balanced(x, p, pmin, lam, ptr_n, idx_n, ptr_lap, idx_lap, nrows, us
     return (gradient_cmps(x, (1.0 + stabiliser) * p, ptr_n, idx_n, nrows, use, re_n, kernel,
                           n0, rows, stabiliser * pmin)
             + pair_correction(x, p, lam, ptr_lap, idx_lap, nrows, use, re_lap, kernel, n0, rows))
+
+
+@numba.njit(cache=True)
+def divergence_corrected(x, u, indptr, indices, nrows, use, re, kernel, n0, min_det):
+    """<div u>_i = tr(D_i C_i^-1) with D_i = d/n0 sum_j (u_j - u_i) r_ij^T / |r_ij|^2 w_ij
+    and C_i the correction matrix of :func:`gradient_corrected`: exact for a linear field
+    u = G x on any arrangement (D_i = G C_i), so a strained lattice or a truncated
+    neighbourhood reads a divergence-free strain as divergence-free.  Where det C_i <
+    ``min_det``, :func:`divergence` (tr D_i).  2D and 3D."""
+    dim = x.shape[1]
+    out = np.zeros(nrows)
+    scale = dim / n0
+    c = np.zeros((3, 3))     # the row's C and D, reused (scalars in the sums)
+    dd = np.zeros((3, 3))
+    for i in range(nrows):
+        c[:, :] = 0.0
+        dd[:, :] = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = dist2(x, i, j)
+            w = weight(np.sqrt(r2), re, kernel)
+            if w == 0.0 or r2 == 0.0:
+                continue
+            t = w / r2 * scale
+            for a in range(dim):
+                da = x[j, a] - x[i, a]
+                ua = (u[j, a] - u[i, a]) * t
+                for b in range(dim):
+                    db = x[j, b] - x[i, b]
+                    c[a, b] += t * da * db
+                    dd[a, b] += ua * db
+        tr = 0.0
+        for a in range(dim):
+            tr += dd[a, a]
+        if dim == 2:
+            det = c[0, 0] * c[1, 1] - c[0, 1] * c[0, 1]
+            if det >= min_det:
+                # tr(D C^-1) with C^-1 = adj(C)/det
+                tr = (dd[0, 0] * c[1, 1] - dd[0, 1] * c[1, 0] - dd[1, 0] * c[0, 1]
+                      + dd[1, 1] * c[0, 0]) / det
+        else:
+            det = (c[0, 0] * (c[1, 1] * c[2, 2] - c[1, 2] * c[1, 2])
+                   - c[0, 1] * (c[0, 1] * c[2, 2] - c[1, 2] * c[0, 2])
+                   + c[0, 2] * (c[0, 1] * c[1, 2] - c[1, 1] * c[0, 2]))
+            if det >= min_det:
+                ci = np.linalg.inv(c)
+                tr = 0.0
+                for a in range(3):
+                    for b in range(3):
+                        tr += dd[a, b] * ci[b, a]
+        out[i] = tr
+    return out
+
+
+@numba.njit(cache=True)
+def asymmetry(x, indptr, indices, nrows, use, re, kernel):
+    """|sum_j w_ij r_ij/|r_ij|| / sum_j w_ij over neighbours with use[j] within re: 0 for a
+    symmetric neighbourhood, about 0.4-0.5 for a half plane, 1 for a lone pair; unchanged
+    by a uniform change of spacing (unlike n), so a strained lattice keeps its surface.
+    1 for a row with no neighbour."""
+    dim = x.shape[1]
+    out = np.ones(nrows)
+    for i in range(nrows):
+        sw = 0.0
+        v0 = v1 = v2 = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = dist2(x, i, j)
+            if r2 == 0.0:
+                continue
+            r = np.sqrt(r2)
+            w = weight(r, re, kernel)
+            if w == 0.0:
+                continue
+            sw += w
+            v0 += w * (x[j, 0] - x[i, 0]) / r
+            v1 += w * (x[j, 1] - x[i, 1]) / r
+            if dim == 3:
+                v2 += w * (x[j, 2] - x[i, 2]) / r
+        if sw > 0.0:
+            out[i] = np.sqrt(v0 * v0 + v1 * v1 + v2 * v2) / sw
+    return out

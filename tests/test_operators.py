@@ -528,6 +528,101 @@ def test_gradient_corrected_is_eq4_on_perfect_lattice_and_exact_without_p_hat(ke
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("dim", [2, 3])
+def test_consistent_gradient_is_exact_for_a_linear_field(x2, x3, kernel, dim):
+    # scheme.gradient = consistent: P_i in place of P_hat_i, so the linear part is all
+    x = x2 if dim == 2 else x3
+    b = np.array([3.0e4, -1.0e4, 2.0e4])[:dim]
+    n0, _, _ = kernels.lattice_constants(dim, L0, RE_N, RE_LAP, kernel)
+    ptr, idx = nlist(x, len(x), RE_LAP)
+    ones = np.ones(len(x), dtype=np.bool_)
+    g = operators.gradient_corrected(x, 5.0 + x @ b, ptr, idx, len(x), ones, RE_N, kernel, n0,
+                                     ones, 0.0, own=True)
+    np.testing.assert_allclose(g, np.broadcast_to(b, g.shape), rtol=1e-9)
+
+
+# ---------------------------------------------------------------------------
+# operators.divergence_corrected (scheme.divergence = corrected), operators.asymmetry
+# ---------------------------------------------------------------------------
+def divergence_corrected_np(x, u, nrows, use, re, kernel, n0, min_det):
+    """tr(D_i C_i^-1), D_i = d/n0 sum_j w_ij (u_j - u_i) e_ij^T / |r_ij|, C_i as above;
+    tr D_i where det C_i < min_det."""
+    rij, r = pair_vectors(x)
+    d = x.shape[1]
+    out = np.zeros(nrows)
+    for i in range(nrows):
+        nb = use & (r[i] < re) & (np.arange(len(x)) != i)
+        w = np.where(nb, w_np(r[i], re, kernel), 0.0)
+        e = np.zeros_like(rij[i])
+        e[nb] = rij[i, nb] / r[i, nb][:, None]
+        du = np.zeros_like(rij[i])
+        du[nb] = (u[nb] - u[i]) / r[i, nb][:, None]
+        c = d / n0 * np.einsum("j,ja,jb->ab", w, e, e)
+        dd = d / n0 * np.einsum("j,ja,jb->ab", w, du, e)
+        out[i] = np.trace(dd @ np.linalg.inv(c)) if np.linalg.det(c) >= min_det else np.trace(dd)
+    return out
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("dim", [2, 3])
+def test_divergence_corrected_matches_twin_and_is_exact_for_a_linear_field(x2, x3, kernel, dim):
+    x = x2 if dim == 2 else x3
+    rng = np.random.default_rng(13)
+    n = len(x)
+    u = rng.uniform(-1.0, 1.0, (n, dim))
+    use = rng.random(n) > 0.1
+    n0, _, _ = kernels.lattice_constants(dim, L0, RE_N, RE_LAP, kernel)
+    ptr, idx = nlist(x, n, RE_LAP)
+    for min_det in (0.0, 0.85):
+        got = operators.divergence_corrected(x, u, ptr, idx, n, use, RE_N, kernel, n0, min_det)
+        want = divergence_corrected_np(x, u, n, use, RE_N, kernel, n0, min_det)
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9 * np.abs(want).max())
+    # a linear field u = G x: tr G on every row of the jittered cloud, edges included
+    # (the plain form is off there); min_det = 0 corrects every row
+    G = rng.uniform(-100.0, 100.0, (dim, dim))
+    ones = np.ones(n, dtype=np.bool_)
+    got = operators.divergence_corrected(x, x @ G.T, ptr, idx, n, ones, RE_N, kernel, n0, 0.0)
+    np.testing.assert_allclose(got, np.trace(G), rtol=1e-9)
+    plain = operators.divergence(x, x @ G.T, ptr, idx, n, ones, RE_N, kernel, n0)
+    assert np.abs(plain - np.trace(G)).max() > 1.0
+
+
+def asymmetry_np(x, nrows, use, re, kernel):
+    rij, r = pair_vectors(x)
+    out = np.ones(nrows)
+    for i in range(nrows):
+        nb = use & (r[i] < re) & (np.arange(len(x)) != i)
+        w = np.where(nb, w_np(r[i], re, kernel), 0.0)
+        if w.sum() > 0:
+            e = np.zeros_like(rij[i])
+            e[nb] = rij[i, nb] / r[i, nb][:, None]
+            out[i] = np.linalg.norm((w[:, None] * e).sum(axis=0)) / w.sum()
+    return out
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_asymmetry_matches_twin_and_separates_the_edge(x2, kernel):
+    rng = np.random.default_rng(14)
+    use = rng.random(len(x2)) > 0.1
+    ptr, idx = nlist(x2, len(x2), RE_LAP)
+    got = operators.asymmetry(x2, ptr, idx, len(x2), use, RE_LAP, kernel)
+    np.testing.assert_allclose(got, asymmetry_np(x2, len(x2), use, RE_LAP, kernel), rtol=1e-9)
+    # a perfect lattice, within the improved preset's re_lap = 3.1 l0: 0 inside, the edge
+    # row far above the rows under it; a uniform stretch (a strained lattice) changes n,
+    # not this
+    x, c = perfect_lattice(2, 6, (0.0, 0.0))
+    top = np.isclose(x[:, 1], x[:, 1].max())
+    for xs in (x, x * [1.5, 1.0 / 1.5]):
+        ptr, idx = nlist(xs, len(xs), 5.0 * L0)
+        a = operators.asymmetry(xs, ptr, idx, len(xs), np.ones(len(xs), np.bool_), 3.1 * L0,
+                                kernel)
+        assert a[c] < 1e-12
+        inner = np.abs(xs[:, 0]) < 2 * L0
+        under = (xs[:, 1] >= 0) & (xs[:, 1] < xs[:, 1].max() - 0.99 * L0)   # a spacing below
+        assert a[top & inner].min() > 0.3 and a[under & inner].max() < 0.1
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
 def test_shepard_average_matches_twin(x2, kernel):
     rng = np.random.default_rng(12)
     n = len(x2)

@@ -72,7 +72,7 @@ def test_retired_gradients_are_refused():
     from pmps.case import CaseError
     for name in ("cmps", "symmetric"):
         with pytest.raises(CaseError, match="scheme.gradient: expected one of original, "
-                                            "corrected, balanced"):
+                                            "corrected, consistent, balanced"):
             from_dict(small_tank(gradient=name))
 
 

@@ -195,27 +195,31 @@ def test_poiseuille_coarse(tmp_path):
 
 
 def test_elliptical_drop_coarse(tmp_path):
-    run_case(tmp_path, "elliptical_drop", "particles.l0=0.05", "time.end=0.003",
-             "output.interval=0.0015")
+    """The shipped case (divergence source, consistent gradient) at l0 = R/20 to its end,
+    tau = 0.76; the density sources miss it by 30 % (docs/verification.md)."""
+    run_case(tmp_path, "elliptical_drop", "particles.l0=0.05", "output.interval=0.0019")
     run = str(tmp_path / "elliptical_drop")
-    early = analysis.elliptical_drop_figures(run, 1.0, 100.0, 0.05, t=0.0015)
-    late = analysis.elliptical_drop_figures(run, 1.0, 100.0, 0.05, t=0.003)
-    # tau = 0.15: within the issue's 1 % (measured 0.02 %); tau = 0.3: a within 1 %
-    # (0.13 %), b and a b drifting up (2.2 %, 2.4 %: the strained lattice's n, docs/verification.md)
-    assert max(abs(early[k]) for k in ("a_error", "b_error", "ab_error")) < 0.01
-    assert abs(late["a_error"]) < 0.01
-    assert 0.0 < late["ab_error"] < 0.04
+    early = analysis.elliptical_drop_figures(run, 1.0, 100.0, 0.05, t=0.0019)
+    end = analysis.elliptical_drop_figures(run, 1.0, 100.0, 0.05)
+    assert end["time"] == pytest.approx(0.0076)
+    # measured at tau = 0.19: a +0.46 %, b +0.67 %, a b +1.13 %; at the end +0.27, +1.57,
+    # +1.85 %, the centre pressure -17 % (at l0 = R/80: -0.01, +0.39, +0.38 %, -6 %)
+    assert abs(early["a_error"]) < 0.01 and abs(early["b_error"]) < 0.01
+    assert abs(early["ab_error"]) < 0.015
+    assert abs(end["a_error"]) < 0.01
+    assert abs(end["b_error"]) < 0.025 and abs(end["ab_error"]) < 0.025
+    assert abs(end["p0_error"]) < 0.3
 
 
 def test_taylor_green_coarse(tmp_path):
-    """No free surface, periodic in both axes: the PPE solved up to a constant.  Half a
-    decay time at l0 = L/25: the vortex decays, its kinetic energy at the end within 30 %
-    of exp(-4 nu k^2 t).  A smoke test, not the verification (which misses its 5 %:
-    docs/verification.md): at this resolution the end figure depends on the step pattern
-    through a burst of lattice disorder near t = 0.19 s: +11, +5, +24, -19 % with dt_max
-    0.9, 0.95, 1 (the case's), 1.05 ms, and -7 % with 1 ms and probe rows every 10 ms."""
-    f = run_case(tmp_path, "taylor_green", "particles.l0=0.04", "time.end=0.635")
+    """No free surface, periodic in both axes: the PPE solved up to a constant.  The
+    shipped case at l0 = L/20 over one decay time: the kinetic energy's decay rate within
+    the issue's 5 % of 4 nu k^2 (measured -0.40 %, the end value +0.9 %; the improved
+    preset's density source is 78 % fast at this l0, docs/verification.md)."""
+    f = run_case(tmp_path, "taylor_green", "particles.l0=0.05")
     print(f)
-    assert abs(f["ke_end_error"]) < 0.3
+    assert f["time"] == pytest.approx(1.27)
+    assert abs(f["rate_error"]) < 0.05
+    assert abs(f["ke_end_error"]) < 0.05
     p = analysis.read_frames(str(tmp_path / "taylor_green" / "state.h5"))[-1]["pressure"]
     assert abs(p.mean()) < 1e-6 * np.abs(p).max()

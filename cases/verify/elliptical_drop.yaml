@@ -23,6 +23,18 @@ physics:
   gravity: [0.0, 0.0]
 scheme:
   preset: improved
+  # a strained lattice reads as compressed (its n grows), so the density sources push the
+  # drop apart (a b +28 % by tau = 0.76, docs/verification.md): here the PPE's source is
+  # the velocity's divergence, exact for a linear field on any arrangement, with no pull
+  # to n0, and a gradient that is exact for a linear pressure
+  source: div+relax
+  alpha: 1.0
+  gamma: 0.0
+  divergence: corrected
+  gradient: consistent
+  gradient_min_det: 0.3     # the rows under the surface corrected too
+  re_n: 3.1                 # at a/R = 1.9 the lattice is 1.9 l0 apart along x
+  surface_asymmetry: 0.2    # the strained surface keeps its P = 0 rows
 time:
   end: 0.0076
 output:

@@ -23,9 +23,21 @@ physics:
 scheme:
   preset: improved
   surface_rule: none       # no free surface anywhere
+  # the lattice strained near the stagnation points reads as compressed to a density
+  # source (rate +23 % with the preset, docs/verification.md): the velocity's divergence,
+  # exact for a linear field on any arrangement, half of it each step, no pull to n0, a
+  # gradient exact for a linear pressure, and shifting strong enough to keep the lattice
+  # from collapsing at the stagnation points
+  source: div+relax
+  alpha: 0.5
+  gamma: 0.0
+  divergence: corrected
+  gradient: consistent
+  re_n: 3.1
+  shifting_coefficient: 0.2
 time:
   end: 1.27
-  dt_max: 0.001            # measured: 0.005 decays 29 % too fast at l0 = 0.02, 0.001 22 %
+  dt_max: 0.001
 output:
   interval: 0.127
   probe_interval: 0.0127

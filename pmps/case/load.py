@@ -252,7 +252,8 @@ def reference() -> str:
         lines += [f"**`{name}`**{' (a list of these)' if spec.many else ''}: {spec.doc}", "",
                   "| key | type | default | meaning |", "|---|---|---|---|"]
         for k, key in declared(spec.cls):
+            # a | in the text (|r_ij|) would end the table's cell
             lines.append(f"| `{name}.{k}` | {type_name(key.type)} | {_default(name, k, key)} "
-                         f"| {key.text} |")
+                         f"| {key.text.replace('|', chr(92) + '|')} |")
         lines.append("")
     return "\n".join(lines).rstrip() + "\n"

@@ -244,6 +244,11 @@ class Scheme:
                                 "term uses the Shepard average of n^t - n0 over the "
                                 "non-surface fluid neighbours within re_lap instead of the "
                                 "particle's own value (filters particle-scale disorder).")
+    divergence: str = key(choice("plain", "corrected"), "plain", "<div u*> of the mixed and "
+                          "div+relax sources: plain, d/n0 sum_j (u_j - u_i).r_ij/|r_ij|^2 w_ij; "
+                          "corrected, tr(D_i C_i^-1) with the correction matrix of the "
+                          "corrected gradient, exact for a linear velocity field on any "
+                          "arrangement (plain where det C_i < gradient_min_det).")
     compressibility: float = key("float0+", 0.0, "Artificial compressibility kappa; adds "
                                  "kappa rho/dt^2 to the PPE diagonal (Khayyer & Gotoh 2009, "
                                  "eq. 13, with c_s^2 = 1/(kappa rho)); 0 = off.", "1/Pa")
@@ -251,14 +256,23 @@ class Scheme:
                             "particles.")
     surface_beta: float = key("fraction", 0.97, "beta of the single and two_radius rules.")
     surface_beta2: float = key("fraction", 0.85, "beta2 (on re_lap) of the two_radius rule.")
+    surface_asymmetry: float | None = key("fraction", None, "With any rule but none: a fluid "
+                                          "particle is also a free-surface particle where "
+                                          "its neighbourhood within re_lap is lopsided: the "
+                                          "length of sum_j w_ij e_ij / sum_j w_ij (e_ij the "
+                                          "unit vector to j) exceeds this (0 in the bulk, 0.03 "
+                                          "one row under a flat surface, 0.43 on it, whatever "
+                                          "the lattice's strain); default off.")
     surface_divergence: float = key("float+", 1.5, "Threshold of the divergence rule (about "
                                     "d inside the fluid).")
     gradient: str = key(Stage("gradient"), None, "Pressure gradient.")
     gradient_stabiliser: float = key("float0+", 0.25, "balanced gradient: weight of its eq. 12 "
                                      "term, the repulsion that keeps close pairs apart.")
-    gradient_min_det: float = key("float0+", 0.85, "corrected gradient: below this det C_i "
-                                  "(1 on the perfect lattice) eq. 4 is used uncorrected, so "
-                                  "the truncated rows under the free surface keep eq. 4.")
+    gradient_min_det: float = key("float0+", 0.85, "corrected and consistent gradients and "
+                                  "the corrected divergence: below this det (d/n0 C_i) (1 on "
+                                  "the perfect lattice, about 0.25 on a flat free surface) the "
+                                  "uncorrected form is used, so with 0.85 the truncated rows "
+                                  "under the free surface keep eq. 4.")
     regularisation: str = key(Stage("regularisation"), None, "Particle regularisation, a "
                               "change of position after the correction.")
     xsph_epsilon: float = key("float0+", 0.05, "epsilon of the xsph regularisation.")

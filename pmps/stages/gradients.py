@@ -42,6 +42,20 @@ class Corrected(_Gradient):
                                       self.s.gradient_min_det)
 
 
+@register("gradient", "consistent")
+class Consistent(_Gradient):
+    doc = ("C_i^-1 d/n0 sum_j (P_j - P_i) r_ij/|r_ij|^2 w_ij: the corrected gradient with the "
+           "particle's own P_i for the minimum, exact for a linear field on any arrangement "
+           "with no repulsion of its own (for a smooth pressure: the div+relax source); eq. 4 "
+           "where det C_i < gradient_min_det")
+
+    def __call__(self, st):
+        c, p = self.c, self.pressure(st)
+        return ops.gradient_corrected(st.x, p, st.near.ptr, st.near.idx, st.n, st.in_ppe,
+                                      c.re_n, c.kernel, c.n0, st.fluid_owned,
+                                      self.s.gradient_min_det, own=True)
+
+
 @register("gradient", "balanced")
 class Balanced(_Gradient):
     doc = ("momentum-conserving: the pair form (P_i + P_j) on pair vectors corrected to sum "

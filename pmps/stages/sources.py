@@ -60,6 +60,10 @@ class _Relaxed(_Source):
     def divergence(self, st):
         """<div u*> of the owned rows at r* (re_n)."""
         c = self.c
+        if self.s.divergence == "corrected":
+            return ops.divergence_corrected(st.x, st.u, st.near.ptr, st.near.idx, st.n,
+                                            st.in_ppe, c.re_n, c.kernel, c.n0,
+                                            self.s.gradient_min_det)
         return ops.divergence(st.x, st.u, st.near.ptr, st.near.idx, st.n, st.in_ppe, c.re_n,
                               c.kernel, c.n0)
 

@@ -1,8 +1,10 @@
 """Periodic axes on several ranks: the same particles as on one rank, whether the slabs
 cut along the periodic axis (migration and ghosts across the faces between the first
 and the last rank) or across it (images of a rank's own particles), and with a PPE that
-has no P = 0 row (solved up to a constant).  Compared by global id with rank 0's run on
-MPI.COMM_SELF, as tests/parallel/test_invariance.py does."""
+has no P = 0 row (solved up to a constant); and the verification cases' divergence source,
+corrected divergence, consistent gradient and asymmetry surface rule (the Taylor-Green
+vortex, the elliptical drop).  Compared by global id with rank 0's run on MPI.COMM_SELF,
+as tests/parallel/test_invariance.py does."""
 import numpy as np
 import pytest
 from mpi4py import MPI
@@ -46,6 +48,22 @@ def couette(axis):
                  "solver.prefix=per_", "solver.options={ksp_rtol: 1.0e-12}"])
 
 
+def shipped(name, l0):
+    def make(axis):
+        return load(ROOT / "cases" / "verify" / f"{name}.yaml",
+                    [f"particles.l0={l0}", f"parallel.axis={axis}", "parallel.rebalance_every=7",
+                     "solver.prefix=per_", "solver.options={ksp_rtol: 1.0e-12}",
+                     "output.progress=0"])
+    return make
+
+
+# pressure scales: rho u^2 of the stream, the viscous stress rho nu V0 / l0 of the Couette
+# flow (whose pressure is only round-off), rho U^2 of the vortex, rho A0^2 R^2 of the drop
+CASES = {"stream": (stream, 1000 * 3.0 ** 2), "couette": (couette, 1000 * 1e-6 * 1.25e-5 / 1e-4),
+         "vortex": (shipped("taylor_green", 0.1), 1000 * 1.0 ** 2),
+         "drop": (shipped("elliptical_drop", 0.1), 1000 * 100.0 ** 2)}
+
+
 def gathered(st, comm):
     p = st.parts
     parts = comm.gather((p.gid, p.x, p.u, p.p), root=0)
@@ -65,9 +83,11 @@ def run(case, comm):
 
 
 @pytest.mark.parametrize("which, axis", [("stream", 0), ("stream", 1), ("couette", 0),
-                                         ("couette", 1)])
+                                         ("couette", 1), ("vortex", 0), ("drop", 0),
+                                         ("drop", 1)])
 def test_periodic_rank_invariance(which, axis, comm):
-    case = (stream if which == "stream" else couette)(axis)
+    make, scale = CASES[which]
+    case = make(axis)
     st = run(case, comm)
     mine = gathered(st, comm)
     ok, msg = True, ""
@@ -83,9 +103,6 @@ def test_periodic_rank_invariance(which, axis, comm):
             dx = np.abs(mine[1] - ref[1])
             dx = np.minimum(dx, np.abs(dx - L)).max()
             du = np.abs(mine[2] - ref[2]).max() / np.abs(ref[2]).max()
-            # pressure against its scale: rho u^2 of the stream, the viscous stress
-            # rho nu V0 / l0 of the Couette flow (whose pressure is only round-off)
-            scale = 1000 * 3.0 ** 2 if which == "stream" else 1000 * 1e-6 * 1.25e-5 / 1e-4
             dp = np.abs(mine[3] - ref[3]).max() / scale
             print(f"\n{which}, slabs along axis {axis}, {comm.size} ranks vs 1 after {STEPS} "
                   f"steps: max |dx| = {dx:.1e} m, |du| = {du:.1e}, |dp| = {dp:.1e} (relative; "
