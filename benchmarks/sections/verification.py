@@ -120,7 +120,10 @@ def sec_verification(b):
                      ", ".join(f(o, "+.2f") for o in _orders(runs)[1:])])
     txt += ["\nObserved orders side by side (the still tank and the dam break from their "
             "sections of this report, when run):\n",
-            table(["study", "resolutions", "orders"], side)]
+            table(["study", "resolutions", "orders"], side),
+            "\nTaylor–Green's error at these l0 is the time step's (at l0 = 0.02 the rate is "
+            "+1.8, +0.55, +0.02 % with dt_max 2, 1, 0.5 ms: docs/verification.md), so its "
+            "order in l0 is no measure of the discretisation.\n"]
     txt.append(footnotes([r for runs in res.values() for _, r in runs] + list(
         r for _, r in one.values())))
     b.verification = res
