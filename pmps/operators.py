@@ -463,11 +463,16 @@ def divergence_corrected(x, u, indptr, indices, nrows, use, re, kernel, n0, min_
                    - c[0, 1] * (c[0, 1] * c[2, 2] - c[1, 2] * c[0, 2])
                    + c[0, 2] * (c[0, 1] * c[1, 2] - c[1, 1] * c[0, 2]))
             if det >= min_det:
-                ci = np.linalg.inv(c)
-                tr = 0.0
-                for a in range(3):
-                    for b in range(3):
-                        tr += dd[a, b] * ci[b, a]
+                # tr(D C^-1) with C^-1 = adj(C)/det (C symmetric: adj symmetric too)
+                a00 = c[1, 1] * c[2, 2] - c[1, 2] * c[1, 2]
+                a01 = c[0, 2] * c[1, 2] - c[0, 1] * c[2, 2]
+                a02 = c[0, 1] * c[1, 2] - c[0, 2] * c[1, 1]
+                a11 = c[0, 0] * c[2, 2] - c[0, 2] * c[0, 2]
+                a12 = c[0, 1] * c[0, 2] - c[0, 0] * c[1, 2]
+                a22 = c[0, 0] * c[1, 1] - c[0, 1] * c[0, 1]
+                tr = (dd[0, 0] * a00 + dd[1, 1] * a11 + dd[2, 2] * a22
+                      + (dd[0, 1] + dd[1, 0]) * a01 + (dd[0, 2] + dd[2, 0]) * a02
+                      + (dd[1, 2] + dd[2, 1]) * a12) / det
         out[i] = tr
     return out
 
