@@ -13,7 +13,10 @@
   (the top of the water along x, mean and range over the last third of the frames)
   against the walls, a spillway's nappe over its crest; ``wall_pressure_<run>.png``, the
   wall particles' pressure along each curved wall over the same frames, beside
-  rho g (level - y) of still water.
+  rho g (level - y) of still water;
+- for a run of one of cases/verify: ``verify_<run>.png``, the run against its exact
+  solution (the drop's outline and semi-axes, the vortex's kinetic energy, the start-up
+  flows' velocity profiles at Morris et al.'s times).
 """
 from __future__ import annotations
 
@@ -22,6 +25,7 @@ import os
 import numpy as np
 import yaml
 
+from . import analysis
 from .analysis import high_pass_rms, read_probes, running_mean, water_level
 from .case.rules import fluid_bounds
 from .io.hdf5 import read_frames
@@ -192,12 +196,19 @@ def plot_snapshots(run_dir, out, times, vmax=None):
     name = os.path.basename(os.path.normpath(run_dir))
     case = load_case(run_dir)
     rho = case["physics"]["density"]
-    g = float(np.linalg.norm(case["physics"]["gravity"])) or 9.81
+    g = float(np.linalg.norm(case["physics"]["gravity"]))
     fluid_y = [hi[-1] - lo[-1] for lo, hi in map(fluid_bounds, case["fluid"])]
-    scale = vmax or rho * g * max(fluid_y)
     paths = []
     # the frame nearest each time, each frame once
     chosen = dict.fromkeys(int(np.argmin(abs(ft - t))) for t in times)
+    # without gravity (the verification flows) the largest |P| of the frames shown
+    free = max((float(np.abs(frames[i]["pressure"]).max()) for i in chosen), default=0.0)
+    scale = vmax or (rho * g * max(fluid_y) if g > 0 else free or 1.0)
+    unit = "rho g H" if g > 0 or vmax else "its largest value"
+    # enough decimals in the file names that no two snapshots share one
+    digits = 2
+    while len({f"{ft[i]:.{digits}f}" for i in chosen}) < len(chosen) and digits < 9:
+        digits += 1
     for i in chosen:
         f = frames[i]
         x, p, k = f["position"], f["pressure"], f["kind"]
@@ -228,7 +239,7 @@ def plot_snapshots(run_dir, out, times, vmax=None):
             keys.append(("s", INFLOW_BACK_COLOUR, "none", 5, "inflow rows behind it (no PPE)"))
         keys.append(("s", "0.6", "none", 4, "walls (wall and dummy rows)"))
         fig.colorbar(sc, ax=ax, fraction=0.04, pad=0.02,
-                     label=f"pressure / rho g H\n(rho g H = {scale:.4g} Pa)")
+                     label=f"pressure / {unit}\n({unit} = {scale:.4g} Pa)")
         ax.set_aspect("equal")
         pad = 0.03 * span.max()
         ax.set_xlim(lo[0] - pad, hi[0] + pad)
@@ -241,7 +252,7 @@ def plot_snapshots(run_dir, out, times, vmax=None):
                            for m, c, e, ms, t in keys],
                   fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.5 / ax_h),
                   ncol=len(keys), frameon=False, handletextpad=0.2, columnspacing=1.2)
-        paths.append(_save(fig, out, f"snapshot_{name}_t{f['time']:.2f}.png"))
+        paths.append(_save(fig, out, f"snapshot_{name}_t{f['time']:.{digits}f}.png"))
     return paths
 
 
@@ -389,6 +400,82 @@ def _wall_index(case, l0):
     return owner
 
 
+def plot_verification(run_dir, out):
+    """verify_<run>.png for a run of cases/verify (told apart by the case's name, as
+    analysis.verification_figures does); None for any other case."""
+    case = load_case(run_dir)
+    name = case["name"]
+    if name not in ("elliptical_drop", "taylor_green", "poiseuille", "couette"):
+        return None
+    plt = _plt()
+    frames = read_frames(os.path.join(run_dir, "state.h5"))
+    l0, nu = case["particles"]["l0"], case["physics"]["viscosity"]
+    if name == "elliptical_drop":
+        region = case["fluid"][0]
+        R, a0 = region["radii"][0], region["velocity_gradient"][0][0]
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.5))
+        f = frames[-1]
+        x = f["position"][is_fluid(f["kind"])]
+        ae, be, _, _ = analysis.elliptical_drop_exact(a0 * f["time"])
+        th = np.linspace(0.0, 2.0 * np.pi, 200)
+        c = x.mean(axis=0)
+        ax.plot(x[:, 0], x[:, 1], ".", ms=1.5, color="#3b528b", label="particles")
+        ax.plot(c[0] + ae * R * np.cos(th), c[1] + be * R * np.sin(th), "k-", lw=1,
+                label="exact (Monaghan 1994)")
+        ax.plot(c[0] + R * np.cos(th), c[1] + R * np.sin(th), "k:", lw=0.8, label="t = 0")
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {f['time'] * 1e3:.2f} ms (A0 t = {a0 * f['time']:.2f})")
+        ax.legend(fontsize=8, loc="upper right")
+        t = np.array([g["time"] for g in frames])
+        ab = np.array([analysis.drop_semi_axes(g["position"][is_fluid(g["kind"])], l0)
+                       for g in frames]) / R
+        tau = np.linspace(0.0, a0 * t[-1], 60)
+        ex = np.array([analysis.elliptical_drop_exact(v)[:2] for v in tau])
+        bx.plot(a0 * t, ab[:, 0], "o", ms=4, mfc="none", label="a / R")
+        bx.plot(a0 * t, ab[:, 1], "s", ms=4, mfc="none", label="b / R")
+        bx.plot(tau, ex[:, 0], "k-", lw=1, label="exact")
+        bx.plot(tau, ex[:, 1], "k-", lw=1)
+        bx.set_xlabel("A0 t")
+        bx.set_ylabel("semi-axis / R")
+        bx.grid(alpha=0.3)
+        bx.legend(fontsize=8)
+    elif name == "taylor_green":
+        d = read_probes(run_dir)
+        length = case["domain"]["upper"][0] - case["domain"]["lower"][0]
+        rate = 4.0 * nu * (2.0 * np.pi / length) ** 2
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        ax.semilogy(d["time"], d["ke"] / d["ke"][0], lw=1.2, label=run_label(run_dir))
+        ax.semilogy(d["time"], np.exp(-rate * d["time"]), "k--", lw=1,
+                    label=f"exp(-4 nu k^2 t), 4 nu k^2 = {rate:.4g} 1/s")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel("kinetic energy / its initial value")
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    else:
+        region = case["fluid"][0]
+        lower, width = region["lower"][1], region["upper"][1] - region["lower"][1]
+        if name == "poiseuille":
+            force = case["physics"]["gravity"][0]
+            exact = (lambda y, t: analysis.poiseuille_exact(y, t, force, nu, width))
+        else:
+            v0 = max((w["velocity"][0] for w in case["walls"] if w.get("velocity")), key=abs)
+            exact = (lambda y, t: analysis.couette_exact(y, t, v0, nu, width))
+        fig, ax = plt.subplots(figsize=(6, 4.5))
+        ys = np.linspace(0.0, width, 100)
+        for k, t in enumerate(T for T in analysis.STARTUP_TIMES if T <= frames[-1]["time"] + 1e-9):
+            f, tf = analysis._frame_at(frames, t)
+            fl = is_fluid(f["kind"])
+            ax.plot(f["velocity"][fl, 0] * 1e6, (f["position"][fl, 1] - lower) * 1e3, ".",
+                    ms=2, color=f"C{k}", label=f"t = {tf:g} s")
+            ax.plot(exact(ys, tf) * 1e6, ys * 1e3, "k-", lw=0.8)
+        ax.set_xlabel("u_x [um/s] (lines: exact, Morris et al. 1997)")
+        ax.set_ylabel("y above the lower plate [mm]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{name}: {run_label(run_dir)}")
+    return _save(fig, out, f"verify_{os.path.basename(os.path.normpath(run_dir))}.png")
+
+
 def main(argv):
     import argparse
     ap = argparse.ArgumentParser(prog="pmps plot", description=__doc__.split("\n")[0])
@@ -409,13 +496,15 @@ def main(argv):
     if args.times:
         times = [float(t) for t in args.times.split(",")]
     else:
-        end = read_probes(args.runs[0])["time"][-1]
+        t = read_probes(args.runs[0])["time"]
+        # a case without probe rows (output.probe_interval 0): the last frame's time
+        end = t[-1] if len(t) else read_frames(os.path.join(args.runs[0], "state.h5"))[-1]["time"]
         times = list(np.linspace(0, end, 5)[1:])
     written = [plot_histories(args.runs, out)] + plot_references(args.runs, out)
     for r in args.runs:
         written += plot_snapshots(r, out, times)
         written += [plot_noise(r, out, args.window), plot_surface(r, out),
-                    plot_wall_pressure(r, out)]
+                    plot_wall_pressure(r, out), plot_verification(r, out)]
     for p in written:
         if p:
             print(p)

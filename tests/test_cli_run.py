@@ -79,6 +79,19 @@ def test_curved_wall_run_plots_its_surface_and_wall_pressure(tmp_path):
         assert (out / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", n
 
 
+def test_verification_run_plots_against_its_exact_solution(tmp_path):
+    """A cases/verify run (the drop, coarse, no probe rows) gets verify_<run>.png, and its
+    snapshots, a few milliseconds apart, get names of their own."""
+    out = tmp_path / "drop"
+    r = _pmps(ROOT / "cases" / "verify" / "elliptical_drop.yaml", "--out", out, "--set",
+              "particles.l0=0.1", "--quiet")
+    assert r.returncode == 0, r.stderr
+    r = _pmps("plot", out)
+    assert r.returncode == 0, r.stderr
+    assert (out / "verify_drop.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(list(out.glob("snapshot_drop_t*.png"))) == 4
+
+
 def test_frames_store_each_particles_wall_and_older_files_still_plot(tmp_path, monkeypatch):
     """The U-tank at 20 mm: every frame's /wall is the walls entry the case's geometry
     gives each fixed particle (-1 for the fluid); the wall-pressure plot drawn from it
