@@ -357,7 +357,8 @@ def couette_exact(y, t, v0, nu, width, terms=400):
     return u
 
 
-def _frame_at(frames, t):
+def frame_at(frames, t):
+    """(the frame nearest t, its time)."""
     times = np.array([f["time"] for f in frames])
     k = int(np.argmin(np.abs(times - t)))
     return frames[k], float(times[k])
@@ -369,7 +370,7 @@ def profile_errors(run_dir, exact, times, u_max, lower=0.0):
     frames = read_frames(os.path.join(run_dir, "state.h5"))
     out = {}
     for t in times:
-        f, tf = _frame_at(frames, t)
+        f, tf = frame_at(frames, t)
         fl = is_fluid(f["kind"])
         y = f["position"][fl, 1] - lower
         err = f["velocity"][fl, 0] - exact(y, tf)
@@ -406,9 +407,7 @@ def elliptical_drop_figures(run_dir, radius, a0, l0, t=None, rho=1000.0):
     ones (relative errors), a b / R^2 - 1, and the centre pressure (the mean over the
     fluid within 2 l0 of the centre) against p0(t), relative."""
     frames = read_frames(os.path.join(run_dir, "state.h5"))
-    f, tf = frames[-1], frames[-1]["time"] if t is None else _frame_at(frames, t)
-    if t is not None:
-        f, tf = _frame_at(frames, t)
+    f, tf = (frames[-1], frames[-1]["time"]) if t is None else frame_at(frames, t)
     fl = is_fluid(f["kind"])
     x = f["position"][fl]
     a, b = drop_semi_axes(x, l0)
@@ -447,26 +446,27 @@ def taylor_green_figures(run_dir, nu, length, column="ke", window=None):
 STARTUP_TIMES = (0.0225, 0.045, 0.1125, 0.225, 1.0)
 
 
-def verification_figures(run_dir):
-    """The error figures of a run of one of cases/verify (told apart by the case's name:
-    elliptical_drop, poiseuille, couette, taylor_green), their parameters read from the
-    run's case.yaml.  Start-up flows: {'errors': {t: L2 error / u_max}, 'u_max'}."""
-    import yaml
-    with open(os.path.join(run_dir, "case.yaml"), encoding="utf-8") as f:
-        case = yaml.safe_load(f)
-    name, l0 = case["name"], case["particles"]["l0"]
-    nu = case["physics"]["viscosity"]
+# the cases of cases/verify, told apart by the case's name
+VERIFICATION_CASES = ("elliptical_drop", "poiseuille", "couette", "taylor_green")
+
+
+def verification_setup(case):
+    """What a verification case's exact solution needs, read from its case dict (a run's
+    case.yaml): a dict with ``name``, ``l0``, ``nu``; the drop's ``radius``, ``a0``; the
+    vortex's ``length`` (the box along x); the start-up flows' ``lower`` and ``width`` (the
+    fluid between the plates), ``u_max``, ``exact(y, t)`` (y above the lower plate) and
+    ``times`` (Morris et al.'s, up to the run's end).  None for any other case."""
+    name = case["name"]
+    if name not in VERIFICATION_CASES:
+        return None
+    out = {"name": name, "l0": case["particles"]["l0"], "nu": case["physics"]["viscosity"]}
+    b, nu = case["fluid"][0], out["nu"]
     if name == "elliptical_drop":
-        b = case["fluid"][0]
-        return elliptical_drop_figures(run_dir, b["radii"][0], b["velocity_gradient"][0][0], l0,
-                                       rho=case["physics"]["density"])
-    if name == "taylor_green":
-        length = case["domain"]["upper"][0] - case["domain"]["lower"][0]
-        return taylor_green_figures(run_dir, nu, length)
-    if name in ("poiseuille", "couette"):
-        b = case["fluid"][0]
+        out.update(radius=b["radii"][0], a0=b["velocity_gradient"][0][0])
+    elif name == "taylor_green":
+        out["length"] = case["domain"]["upper"][0] - case["domain"]["lower"][0]
+    else:
         lower, width = b["lower"][1], b["upper"][1] - b["lower"][1]
-        times = [t for t in STARTUP_TIMES if t <= case["time"]["end"] + 1e-9]
         if name == "poiseuille":
             force = case["physics"]["gravity"][0]
             u_max = force * width ** 2 / (8.0 * nu)
@@ -475,5 +475,24 @@ def verification_figures(run_dir):
             v0 = max((w["velocity"][0] for w in case["walls"] if w.get("velocity")), key=abs)
             u_max = abs(v0)
             exact = (lambda y, t: couette_exact(y, t, v0, nu, width))
-        return {"errors": profile_errors(run_dir, exact, times, u_max, lower), "u_max": u_max}
-    raise ValueError(f"{name}: not a verification case (cases/verify)")
+        out.update(lower=lower, width=width, u_max=u_max, exact=exact,
+                   times=[t for t in STARTUP_TIMES if t <= case["time"]["end"] + 1e-9])
+    return out
+
+
+def verification_figures(run_dir):
+    """The error figures of a run of one of cases/verify (:func:`verification_setup`).
+    Start-up flows: {'errors': {t: L2 error / u_max}, 'u_max'}."""
+    import yaml
+    with open(os.path.join(run_dir, "case.yaml"), encoding="utf-8") as f:
+        case = yaml.safe_load(f)
+    v = verification_setup(case)
+    if v is None:
+        raise ValueError(f"{case['name']}: not a verification case (cases/verify)")
+    if v["name"] == "elliptical_drop":
+        return elliptical_drop_figures(run_dir, v["radius"], v["a0"], v["l0"],
+                                       rho=case["physics"]["density"])
+    if v["name"] == "taylor_green":
+        return taylor_green_figures(run_dir, v["nu"], v["length"])
+    return {"errors": profile_errors(run_dir, v["exact"], v["times"], v["u_max"], v["lower"]),
+            "u_max": v["u_max"]}

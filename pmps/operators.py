@@ -418,62 +418,19 @@ def gradient_balanced(x, p, pmin, lam, ptr_n, idx_n, ptr_lap, idx_lap, nrows, us
             + pair_correction(x, p, lam, ptr_lap, idx_lap, nrows, use, re_lap, kernel, n0, rows))
 
 
-@numba.njit(cache=True)
 def divergence_corrected(x, u, indptr, indices, nrows, use, re, kernel, n0, min_det):
     """<div u>_i = tr(D_i C_i^-1) with D_i = d/n0 sum_j (u_j - u_i) r_ij^T / |r_ij|^2 w_ij
     and C_i the correction matrix of :func:`gradient_corrected`: exact for a linear field
     u = G x on any arrangement (D_i = G C_i), so a strained lattice or a truncated
-    neighbourhood reads a divergence-free strain as divergence-free.  Where det C_i <
-    ``min_det``, :func:`divergence` (tr D_i).  2D and 3D."""
-    dim = x.shape[1]
+    neighbourhood reads a divergence-free strain as divergence-free.  Row a of D_i C_i^-1
+    is the consistent gradient of u_a (C_i symmetric), so this is the sum of those
+    gradients' diagonal; where det C_i < ``min_det`` both fall back to the plain form,
+    :func:`divergence`.  2D and 3D."""
+    rows = np.ones(nrows, dtype=np.bool_)
     out = np.zeros(nrows)
-    scale = dim / n0
-    c = np.zeros((3, 3))     # the row's C and D, reused (scalars in the sums)
-    dd = np.zeros((3, 3))
-    for i in range(nrows):
-        c[:, :] = 0.0
-        dd[:, :] = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            j = indices[q]
-            if not use[j]:
-                continue
-            r2 = dist2(x, i, j)
-            w = weight(np.sqrt(r2), re, kernel)
-            if w == 0.0 or r2 == 0.0:
-                continue
-            t = w / r2 * scale
-            for a in range(dim):
-                da = x[j, a] - x[i, a]
-                ua = (u[j, a] - u[i, a]) * t
-                for b in range(dim):
-                    db = x[j, b] - x[i, b]
-                    c[a, b] += t * da * db
-                    dd[a, b] += ua * db
-        tr = 0.0
-        for a in range(dim):
-            tr += dd[a, a]
-        if dim == 2:
-            det = c[0, 0] * c[1, 1] - c[0, 1] * c[0, 1]
-            if det >= min_det:
-                # tr(D C^-1) with C^-1 = adj(C)/det
-                tr = (dd[0, 0] * c[1, 1] - dd[0, 1] * c[1, 0] - dd[1, 0] * c[0, 1]
-                      + dd[1, 1] * c[0, 0]) / det
-        else:
-            det = (c[0, 0] * (c[1, 1] * c[2, 2] - c[1, 2] * c[1, 2])
-                   - c[0, 1] * (c[0, 1] * c[2, 2] - c[1, 2] * c[0, 2])
-                   + c[0, 2] * (c[0, 1] * c[1, 2] - c[1, 1] * c[0, 2]))
-            if det >= min_det:
-                # tr(D C^-1) with C^-1 = adj(C)/det (C symmetric: adj symmetric too)
-                a00 = c[1, 1] * c[2, 2] - c[1, 2] * c[1, 2]
-                a01 = c[0, 2] * c[1, 2] - c[0, 1] * c[2, 2]
-                a02 = c[0, 1] * c[1, 2] - c[0, 2] * c[1, 1]
-                a11 = c[0, 0] * c[2, 2] - c[0, 2] * c[0, 2]
-                a12 = c[0, 1] * c[0, 2] - c[0, 0] * c[1, 2]
-                a22 = c[0, 0] * c[1, 1] - c[0, 1] * c[0, 1]
-                tr = (dd[0, 0] * a00 + dd[1, 1] * a11 + dd[2, 2] * a22
-                      + (dd[0, 1] + dd[1, 0]) * a01 + (dd[0, 2] + dd[2, 0]) * a02
-                      + (dd[1, 2] + dd[2, 1]) * a12) / det
-        out[i] = tr
+    for a in range(x.shape[1]):
+        out += gradient_corrected(x, np.ascontiguousarray(u[:, a]), indptr, indices, nrows,
+                                  use, re, kernel, n0, rows, min_det, own=True)[:, a]
     return out
 
 

@@ -401,18 +401,16 @@ def _wall_index(case, l0):
 
 
 def plot_verification(run_dir, out):
-    """verify_<run>.png for a run of cases/verify (told apart by the case's name, as
-    analysis.verification_figures does); None for any other case."""
+    """verify_<run>.png for a run of cases/verify (analysis.verification_setup); None
+    for any other case."""
     case = load_case(run_dir)
-    name = case["name"]
-    if name not in ("elliptical_drop", "taylor_green", "poiseuille", "couette"):
+    v = analysis.verification_setup(case)
+    if v is None:
         return None
     plt = _plt()
     frames = read_frames(os.path.join(run_dir, "state.h5"))
-    l0, nu = case["particles"]["l0"], case["physics"]["viscosity"]
-    if name == "elliptical_drop":
-        region = case["fluid"][0]
-        R, a0 = region["radii"][0], region["velocity_gradient"][0][0]
+    if v["name"] == "elliptical_drop":
+        R, a0 = v["radius"], v["a0"]
         fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.5))
         f = frames[-1]
         x = f["position"][is_fluid(f["kind"])]
@@ -426,23 +424,22 @@ def plot_verification(run_dir, out):
         ax.set_aspect("equal")
         ax.set_title(f"t = {f['time'] * 1e3:.2f} ms (A0 t = {a0 * f['time']:.2f})")
         ax.legend(fontsize=8, loc="upper right")
-        t = np.array([g["time"] for g in frames])
-        ab = np.array([analysis.drop_semi_axes(g["position"][is_fluid(g["kind"])], l0)
+        tau = a0 * np.array([g["time"] for g in frames])
+        ab = np.array([analysis.drop_semi_axes(g["position"][is_fluid(g["kind"])], v["l0"])
                        for g in frames]) / R
-        tau = np.linspace(0.0, a0 * t[-1], 60)
-        ex = np.array([analysis.elliptical_drop_exact(v)[:2] for v in tau])
-        bx.plot(a0 * t, ab[:, 0], "o", ms=4, mfc="none", label="a / R")
-        bx.plot(a0 * t, ab[:, 1], "s", ms=4, mfc="none", label="b / R")
-        bx.plot(tau, ex[:, 0], "k-", lw=1, label="exact")
-        bx.plot(tau, ex[:, 1], "k-", lw=1)
+        ts = np.linspace(0.0, tau[-1], 60)
+        ex = np.array([analysis.elliptical_drop_exact(t)[:2] for t in ts])
+        bx.plot(tau, ab[:, 0], "o", ms=4, mfc="none", label="a / R")
+        bx.plot(tau, ab[:, 1], "s", ms=4, mfc="none", label="b / R")
+        bx.plot(ts, ex[:, 0], "k-", lw=1, label="exact")
+        bx.plot(ts, ex[:, 1], "k-", lw=1)
         bx.set_xlabel("A0 t")
         bx.set_ylabel("semi-axis / R")
         bx.grid(alpha=0.3)
         bx.legend(fontsize=8)
-    elif name == "taylor_green":
+    elif v["name"] == "taylor_green":
         d = read_probes(run_dir)
-        length = case["domain"]["upper"][0] - case["domain"]["lower"][0]
-        rate = 4.0 * nu * (2.0 * np.pi / length) ** 2
+        rate = 4.0 * v["nu"] * (2.0 * np.pi / v["length"]) ** 2
         fig, ax = plt.subplots(figsize=(6, 4.5))
         ax.semilogy(d["time"], d["ke"] / d["ke"][0], lw=1.2, label=run_label(run_dir))
         ax.semilogy(d["time"], np.exp(-rate * d["time"]), "k--", lw=1,
@@ -452,27 +449,19 @@ def plot_verification(run_dir, out):
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
     else:
-        region = case["fluid"][0]
-        lower, width = region["lower"][1], region["upper"][1] - region["lower"][1]
-        if name == "poiseuille":
-            force = case["physics"]["gravity"][0]
-            exact = (lambda y, t: analysis.poiseuille_exact(y, t, force, nu, width))
-        else:
-            v0 = max((w["velocity"][0] for w in case["walls"] if w.get("velocity")), key=abs)
-            exact = (lambda y, t: analysis.couette_exact(y, t, v0, nu, width))
         fig, ax = plt.subplots(figsize=(6, 4.5))
-        ys = np.linspace(0.0, width, 100)
-        for k, t in enumerate(T for T in analysis.STARTUP_TIMES if T <= frames[-1]["time"] + 1e-9):
-            f, tf = analysis._frame_at(frames, t)
+        ys = np.linspace(0.0, v["width"], 100)
+        for k, t in enumerate(v["times"]):
+            f, tf = analysis.frame_at(frames, t)
             fl = is_fluid(f["kind"])
-            ax.plot(f["velocity"][fl, 0] * 1e6, (f["position"][fl, 1] - lower) * 1e3, ".",
+            ax.plot(f["velocity"][fl, 0] * 1e6, (f["position"][fl, 1] - v["lower"]) * 1e3, ".",
                     ms=2, color=f"C{k}", label=f"t = {tf:g} s")
-            ax.plot(exact(ys, tf) * 1e6, ys * 1e3, "k-", lw=0.8)
+            ax.plot(v["exact"](ys, tf) * 1e6, ys * 1e3, "k-", lw=0.8)
         ax.set_xlabel("u_x [um/s] (lines: exact, Morris et al. 1997)")
         ax.set_ylabel("y above the lower plate [mm]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle(f"{name}: {run_label(run_dir)}")
+    fig.suptitle(f"{v['name']}: {run_label(run_dir)}")
     return _save(fig, out, f"verify_{os.path.basename(os.path.normpath(run_dir))}.png")
 
 

@@ -464,19 +464,24 @@ def test_probe_sums_by_hand():
 # ---------------------------------------------------------------------------
 # operators.gradient_corrected (scheme.gradient = corrected)
 # ---------------------------------------------------------------------------
+def correction_np(rij, r, i, use, re, kernel, n0):
+    """Row i's neighbours (use, within re), their weights, unit vectors e_ij and the
+    correction matrix C_i = d/n0 sum_j w_ij e_ij e_ij^T."""
+    nb = use & (r[i] < re) & (np.arange(len(r)) != i)
+    w = np.where(nb, w_np(r[i], re, kernel), 0.0)
+    e = np.zeros_like(rij[i])
+    e[nb] = rij[i, nb] / r[i, nb][:, None]
+    return nb, w, e, rij.shape[2] / n0 * np.einsum("j,ja,jb->ab", w, e, e)
+
+
 def gradient_corrected_np(x, p, nrows, use, re, kernel, n0, rows, min_det):
-    """eq. 4 (gradient_np) times C_i^-1, C_i = d/n0 sum_j w_ij e_ij e_ij^T."""
+    """eq. 4 (gradient_np) times C_i^-1."""
     rij, r = pair_vectors(x)
-    d = x.shape[1]
     g = gradient_np(x, p, nrows, use, re, kernel, n0, rows)
     for i in range(nrows):
         if not rows[i]:
             continue
-        nb = use & (r[i] < re) & (np.arange(len(x)) != i)
-        w = np.where(nb, w_np(r[i], re, kernel), 0.0)
-        e = np.zeros_like(rij[i])
-        e[nb] = rij[i, nb] / r[i, nb][:, None]
-        c = d / n0 * np.einsum("j,ja,jb->ab", w, e, e)
+        _, _, _, c = correction_np(rij, r, i, use, re, kernel, n0)
         if np.linalg.det(c) >= min_det:
             g[i] = np.linalg.solve(c, g[i])
     return g
@@ -551,13 +556,9 @@ def divergence_corrected_np(x, u, nrows, use, re, kernel, n0, min_det):
     d = x.shape[1]
     out = np.zeros(nrows)
     for i in range(nrows):
-        nb = use & (r[i] < re) & (np.arange(len(x)) != i)
-        w = np.where(nb, w_np(r[i], re, kernel), 0.0)
-        e = np.zeros_like(rij[i])
-        e[nb] = rij[i, nb] / r[i, nb][:, None]
+        nb, w, e, c = correction_np(rij, r, i, use, re, kernel, n0)
         du = np.zeros_like(rij[i])
         du[nb] = (u[nb] - u[i]) / r[i, nb][:, None]
-        c = d / n0 * np.einsum("j,ja,jb->ab", w, e, e)
         dd = d / n0 * np.einsum("j,ja,jb->ab", w, du, e)
         out[i] = np.trace(dd @ np.linalg.inv(c)) if np.linalg.det(c) >= min_det else np.trace(dd)
     return out

@@ -34,26 +34,22 @@ class Corrected(_Gradient):
     doc = ("eq. 4 times the inverse of the correction matrix C_i = d/n0 sum_j w_ij r_ij "
            "r_ij^T/|r_ij|^2 (Khayyer & Gotoh 2011), exact for a linear field on any "
            "arrangement; eq. 4 where det C_i < gradient_min_det")
+    own = False      # P_hat_i, the minimum, in the pairs' differences
 
     def __call__(self, st):
         c, p = self.c, self.pressure(st)
         return ops.gradient_corrected(st.x, p, st.near.ptr, st.near.idx, st.n, st.in_ppe,
                                       c.re_n, c.kernel, c.n0, st.fluid_owned,
-                                      self.s.gradient_min_det)
+                                      self.s.gradient_min_det, own=self.own)
 
 
 @register("gradient", "consistent")
-class Consistent(_Gradient):
+class Consistent(Corrected):
     doc = ("C_i^-1 d/n0 sum_j (P_j - P_i) r_ij/|r_ij|^2 w_ij: the corrected gradient with the "
            "particle's own P_i for the minimum, exact for a linear field on any arrangement "
            "with no repulsion of its own (for a smooth pressure: the div+relax source); eq. 4 "
            "where det C_i < gradient_min_det")
-
-    def __call__(self, st):
-        c, p = self.c, self.pressure(st)
-        return ops.gradient_corrected(st.x, p, st.near.ptr, st.near.idx, st.n, st.in_ppe,
-                                      c.re_n, c.kernel, c.n0, st.fluid_owned,
-                                      self.s.gradient_min_det, own=True)
+    own = True
 
 
 @register("gradient", "balanced")
