@@ -66,19 +66,30 @@ def connected_extent(values, origin, gap):
 
 # -- gauges (docs/boundaries.md) -------------------------------------------------
 def elevation(case, m, parts, dist, counts):
-    """The free surface at x = m.at: the highest fluid particle within m.band l0 of it
-    reached from the band's lowest (the bed) in steps of at most m.gap l0, plus l0/2 (the
-    half-height a particle stands for), minus m.origin [m]; nan when the band is dry."""
+    """The free surface at x = m.at [m], minus m.origin; nan when the band is dry.  method
+    top: the highest fluid particle within m.band l0 of it reached from the band's lowest
+    (the bed) in steps of at most m.gap l0, plus l0/2 (the half-height a particle stands
+    for); piezometric: the mean of z + P/(rho g) over the band's fluid particles more than
+    m.below l0 under that top (nan while their pressure is still all zero: before the
+    first solve)."""
     up = case.dim - 1
     band = parts.fluid & (np.abs(parts.x[:, 0] - m.at) <= m.band * case.l0)
     z = dist.gather(parts.x[band, up])
-    top = None
+    p = dist.gather(parts.p[band]) if m.method == "piezometric" else None
+    level = None
     if z is not None:
         z = np.concatenate(z)
         if len(z):
             top = (connected_extent(z, z.min(), m.gap * case.l0) if m.gap > 0 else z.max())
-    top = dist.bcast(top)
-    return float("nan") if top is None else top + 0.5 * case.l0 - m.origin
+            level = top + 0.5 * case.l0
+            if p is not None:
+                p = np.concatenate(p)
+                deep = z < top - m.below * case.l0
+                g = float(np.linalg.norm(case.physics.gravity))
+                level = (float(np.mean(z[deep] + p[deep] / (case.physics.density * g)))
+                         if deep.any() and np.any(p[deep] != 0.0) else None)
+    level = dist.bcast(level)
+    return float("nan") if level is None else level - m.origin
 
 
 def flux(case, m, parts, dist, counts):

@@ -81,6 +81,8 @@ BAD = [
     ("flux-without-line", dict(monitors=[{"name": "q", "type": "flux"}]), "monitors[0].line"),
     ("key-of-another-type", dict(monitors=[{"name": "h", "type": "elevation", "at": 0.1,
                                             "line": [[0, 0], [0, 1]]}]), "monitors[0].line"),
+    ("method-of-another-type", dict(monitors=[{"name": "q", "type": "flux", "method": "piezometric",
+                                               "line": [[0, 0], [0, 1]]}]), "monitors[0].method"),
 ]
 
 
@@ -202,6 +204,27 @@ def test_elevation_ignores_a_droplet_above_the_water():
     both = Particles.concat([p, drop], 2)
     (h,) = monitor_values(case, both, None, 1.0, SerialDist(), {})
     assert np.isclose(h, 0.05)
+
+
+def test_piezometric_elevation_reads_the_pressure_not_a_raised_crest():
+    """Hydrostatic pressure for a surface at 0.05 m under a top row with one particle
+    lifted by 0.6 l0: the top method reads the lifted crest, the piezometric one the
+    surface its pressure stands for (and nan before any pressure was solved)."""
+    case = from_dict(channel(monitors=[
+        {"name": "top", "type": "elevation", "at": 0.1},
+        {"name": "piezo", "type": "elevation", "at": 0.1, "method": "piezometric",
+         "origin": 0.03}]))
+    parts = _uniform_flow(0.0)
+    (nan_top, nan_piezo) = monitor_values(case, parts, None, 1.0, SerialDist(), {})
+    assert np.isclose(nan_top, 0.05) and np.isnan(nan_piezo)
+    f = parts.fluid
+    parts.p[f] = 1000.0 * 9.81 * (0.05 - parts.x[f, 1])
+    lifted = np.flatnonzero(f & np.isclose(parts.x[:, 0], 0.1 - L0 / 2)
+                            & np.isclose(parts.x[:, 1], 0.05 - L0 / 2))
+    parts.x[lifted, 1] += 0.6 * L0
+    top, piezo = monitor_values(case, parts, None, 1.0, SerialDist(), {})
+    assert np.isclose(top, 0.05 + 0.6 * L0)
+    assert np.isclose(piezo, 0.02, rtol=1e-9)
 
 
 # ---------------------------------------------------------------------------

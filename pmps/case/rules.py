@@ -351,6 +351,8 @@ def _gauge(c, i, m, dim):
     for k in ("moment", "box"):
         if m[k] is not None and m["type"] != "force":
             raise CaseError(f"{path}.{k}: not used by type {m['type']}")
+    if m["type"] != "elevation" and m["method"] != "top":
+        raise CaseError(f"{path}.method: not used by type {m['type']}")
     if m["box"] is not None and (len(m["box"]) != 2 or
                                  any(lo >= hi for lo, hi in zip(*m["box"]))):
         raise CaseError(f"{path}.box: expected two points, the lower and upper corners")

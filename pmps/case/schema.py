@@ -400,6 +400,16 @@ class Monitor:
                                 "stands for, to the furthest particle centre.")
     at: float | None = key("float", None, "elevation: the gauge's position along axis 0.",
                            "m")
+    method: str = key(choice("top", "piezometric"), "top", "elevation: how the surface is "
+                      "read. top: the highest particle reached from the bed, plus l0/2 (on a "
+                      "rough surface it reads the roughness's crests); piezometric: the mean "
+                      "of z + P/(rho g) over the band's fluid particles deeper than `below` "
+                      "under that top, as a stilling well on a bed tapping reads it (for "
+                      "flow with straight, level streamlines, such as an approach channel; "
+                      "nan before the first pressure solve).")
+    below: float = key("float0+", 4.0, "elevation, piezometric: only particles deeper than "
+                       "this under the band's top count (the surface rows' pressure is the "
+                       "free-surface rule's, not hydrostatic).", "l0")
     line: tuple | None = key("points", None, "flux: the two ends of the line; the flux counts "
                              "positive towards the left of the direction of travel from the "
                              "first to the second (the way an inlet drawn the same way "

@@ -14,6 +14,7 @@ from pmps.case import from_dict
 from pmps.initial import initial_particles
 from pmps.integrator import Stepper
 from pmps.io.hdf5 import read_frames
+from pmps.monitors import monitor_values
 from pmps.parallel import Distributor
 from pmps.run import Run
 
@@ -34,6 +35,10 @@ SHORT_CHANNEL = {
     # its own options prefix: an earlier test's ppe_ options stay in the database
     "solver": {"prefix": "open_", "options": {"ksp_rtol": 1.0e-12}},
     "parallel": {"axis": 1},
+    # the gauges gather the band from every rank (the cuts are horizontal: every rank
+    # holds part of the column)
+    "monitors": [{"name": "h", "type": "elevation", "at": 0.05},
+                 {"name": "h_piezo", "type": "elevation", "at": 0.05, "method": "piezometric"}],
 }
 
 
@@ -44,6 +49,7 @@ def stepped(comm):
     for _ in range(STEPS):
         st.step()
     p = st.parts
+    gauges = monitor_values(case, p, None, st.c.n0, dist)
     got = comm.gather((p.gid, p.x, p.kind), root=0)
     inlet = next(o for o in st.boundaries.objects if type(o).__name__ == "Inlet")
     if comm.rank != 0:
@@ -52,7 +58,7 @@ def stepped(comm):
     o = np.argsort(gid)
     return (gid[o], np.concatenate([x for _, x, _ in got])[o],
             np.concatenate([k for _, _, k in got])[o], st.ids.next_id,
-            st.boundaries.state(), inlet.travel.copy())
+            st.boundaries.state(), inlet.travel.copy(), gauges)
 
 
 def test_inflow_and_outflow_on_any_number_of_ranks(comm):
@@ -60,7 +66,7 @@ def test_inflow_and_outflow_on_any_number_of_ranks(comm):
     ok, msg = True, ""
     if comm.rank == 0:
         ref = stepped(MPI.COMM_SELF)
-        gid, x, kind, next_id, state, travel = mine
+        gid, x, kind, next_id, state, travel, gauges = mine
         made = state["inlet in"]["created"]
         if made != 20 or state["inlet in"]["converted"] != 20:
             ok, msg = False, f"expected 20 particles made and turned fluid, got {state}"
@@ -73,6 +79,9 @@ def test_inflow_and_outflow_on_any_number_of_ranks(comm):
             ok, msg = False, "kinds differ from the one-rank run"
         elif state["outlet out"]["removed"] == 0:
             ok, msg = False, "the outlet removed nothing"
+        elif not (np.all(np.isfinite(gauges)) and np.allclose(gauges, ref[6], rtol=1e-9)
+                  and abs(gauges[1] - 0.05) < 0.01):
+            ok, msg = False, f"gauges {gauges} against one rank's {ref[6]} (level 0.05 m)"
         else:
             dx = np.abs(x - ref[1]).max()
             print(f"\n{comm.size} rank(s): {made} made, {state['outlet out']['removed']} "
