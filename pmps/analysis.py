@@ -290,7 +290,8 @@ def mass_balance(run_dir, window, l0, q_in="q_in", q_out="q_out", created="creat
             "volume_drift": (v1 - v0) / max(f1["time"] - f0["time"], 1e-300)}
 
 
-def steady_balance(run_dir, l0, q_inlet, length=1.0, tol=0.02, step=0.1, **columns):
+def steady_balance(run_dir, l0, q_inlet, length=1.0, tol=0.02, step=0.1, level=None,
+                   level_tol=0.01, **columns):
     """The first window [t, t + length] (t on a ``step`` grid) over which an open flow
     balances: the outflow gauge's mean within ``tol`` of the inflow gauge's over the
     window and within 2 ``tol`` over each of its halves (a window that straddles the
@@ -298,19 +299,24 @@ def steady_balance(run_dir, l0, q_inlet, length=1.0, tol=0.02, step=0.1, **colum
     (times l0^2, per second) within ``tol`` of the inlet's discharge ``q_inlet``
     [m^2/s] (the created count moves in whole rows: it is reported, not tested), and the
     water's volume changing by less than ``tol`` q_inlet per second (the frames nearest
-    the window's ends).  Returns (t, mass_balance of that window) or (None, the last
-    window's) when no window balances; ``columns`` name the gauges as mass_balance takes
-    them."""
+    the window's ends); with ``level`` (a gauge column, e.g. a head) also that gauge's
+    means over the two halves within ``level_tol`` of each other (a reservoir still
+    draining its start-up can pass its fluxes on balance).  Returns (t, mass_balance of
+    that window) or (None, the last window's) when no window balances; ``columns`` name
+    the gauges as mass_balance takes them."""
     pr = read_probes(run_dir)
     end = pr["time"][-1]
     q_in, q_out = columns.get("q_in", "q_in"), columns.get("q_out", "q_out")
 
     def halves_balance(t0):
+        levels = []
         for a in (t0, t0 + 0.5 * length):
             m = (pr["time"] >= a - 1e-9) & (pr["time"] <= a + 0.5 * length + 1e-9)
             if abs(pr[q_out][m].mean() / pr[q_in][m].mean() - 1) >= 2 * tol:
                 return False
-        return True
+            if level is not None:
+                levels.append(np.nanmean(pr[level][m]))
+        return level is None or abs(levels[1] / levels[0] - 1) < level_tol
 
     t, last = 0.0, None
     while t + length <= end + 1e-9:

@@ -9,11 +9,11 @@ Q = 0.025          # the inlet's discharge [m^2/s]
 L0 = 0.005
 
 
-def fake_run(monkeypatch, q_out):
+def fake_run(monkeypatch, q_out, head=lambda t: np.full(len(t), 0.05)):
     t = np.round(np.arange(0.0, 3.0 + 1e-9, 0.01), 9)
     removed = np.concatenate([[0.0], np.cumsum(q_out(t[1:]) * 0.01)]) / L0 ** 2
     probes = {"time": t, "q_in": np.full(len(t), Q), "q_out": q_out(t),
-              "created": Q * t / L0 ** 2, "removed": removed}
+              "created": Q * t / L0 ** 2, "removed": removed, "head": head(t)}
     frames = [{"time": float(f), "kind": np.full(100, FLUID, np.int8)}
               for f in np.arange(0.0, 3.01, 0.1)]
     monkeypatch.setattr(analysis, "read_probes", lambda run: probes)
@@ -31,3 +31,14 @@ def test_a_window_balancing_only_on_average_is_not_steady(monkeypatch):
     # without the overshoot the same gauges are steady from 0.3 s
     fake_run(monkeypatch, lambda t: np.where(t < 0.3, 0.0, Q))
     assert analysis.steady_balance("run", L0, Q)[0] == 0.3
+
+
+def test_a_head_still_falling_is_not_steady(monkeypatch):
+    # the fluxes balance from 0.3 s, but the head falls from 0.054 to 0.051 m until 1.5 s
+    def head(t):
+        return 0.051 + 0.003 * np.clip((1.5 - t) / 1.2, 0.0, 1.0)
+    fake_run(monkeypatch, lambda t: np.where(t < 0.3, 0.0, Q), head)
+    assert analysis.steady_balance("run", L0, Q)[0] == 0.3
+    # the halves' mean heads within 1 % of each other from [1.1, 2.1] (0.8 %; 1.2 % at 1.0)
+    t, _ = analysis.steady_balance("run", L0, Q, level="head")
+    assert t == 1.1
