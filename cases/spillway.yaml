@@ -2,7 +2,7 @@
 # (method.md section 7): a USACE-WES standard crest, design head Hd = 0.0508 m, vertical
 # upstream face, weir height 0.20 m, 60-degree chute, zero bed slope.  Water starts level
 # at Hd over the crest and at rest; an inlet 0.5 m upstream feeds it at 0.1025 m/s (the
-# paper's figure; q = 0.0256 m^2/s over the inlet's 0.25 m, consistent with the weir
+# paper's figure, reached over a 0.1 s ramp; q = 0.0256 m^2/s over the inlet's 0.25 m, consistent with the weir
 # formula: pmps/data/usace_wes_crest_geometry_vertical_face.csv and the estimates in the
 # source's chatila_tabbara_2004_derived_estimates.csv put P near 0.20 m).  What spills
 # runs down the chute and leaves through the outlet at its end.
@@ -11,7 +11,8 @@
 #   launch/run cases/spillway.yaml --set particles.l0=0.0025   # the finer resolution
 #   .venv/bin/python -m pmps plot runs/spillway                # nappe, crest pressures
 #
-# Gauges (probes.csv): head, the water level 4 Hd upstream above the crest [m]; q_in, the
+# Gauges (probes.csv): head, the water level 4 Hd upstream above the crest [m] (the
+# highest particle; head_piezometric, the level its pressure stands for); q_in, the
 # flux 5 cm past the inlet; q_crest, over the crest; q_out, across the chute near its end
 # [m^2/s per metre of width]; created / removed, the inlet's and the outlet's particles.
 name: spillway
@@ -37,6 +38,7 @@ inlets:
   - name: in
     points: [[-0.499326, 0.2508], [-0.499326, 0.0]]   # flowing in +x
     velocity: 0.1025
+    ramp: 0.1                # the inflow starts from rest over 0.1 s (not impulsively)
 outlets:
   - name: out                # below the chute's end (x = 0.1354 m, y = 0.05 m)
     points: [[0.1354, 0.05], [0.3, 0.05]]
@@ -47,6 +49,9 @@ scheme:
 time:
   end: 5.0
   dt_max: 1.0e-3
+  # 40 steps at rest before t = 0: the water takes the scheme's hydrostatic state, so with
+  # the ramp the pressure at t = 0.01 s is the still reservoir's (docs/validation.md)
+  settle: 40
 output:
   interval: 0.1
   probe_interval: 0.01
@@ -57,6 +62,9 @@ probes:
     position: [0.0, 0.2]
 monitors:
   - {name: head, type: elevation, at: -0.2032, origin: 0.2}
+  # the same head as a stilling well on a bed tapping reads it: z + P/(rho g) of the
+  # water there, which a rough surface's crests do not lift (docs/validation.md)
+  - {name: head_piezometric, type: elevation, at: -0.2032, origin: 0.2, method: piezometric}
   - {name: q_in, type: flux, line: [[-0.45, 0.35], [-0.45, 0.0]]}
   - {name: q_crest, type: flux, line: [[0.0, 0.35], [0.0, 0.2]]}
   - {name: q_out, type: flux, line: [[0.1633, 0.1017], [0.12, 0.0767]]}
