@@ -74,20 +74,22 @@ def elevation(case, m, parts, dist, counts):
     first solve)."""
     up = case.dim - 1
     band = parts.fluid & (np.abs(parts.x[:, 0] - m.at) <= m.band * case.l0)
-    z = dist.gather(parts.x[band, up])
-    p = dist.gather(parts.p[band]) if m.method == "piezometric" else None
+    # one gather: the heights, and the pressures where the method reads them
+    cols = [parts.x[band, up]] + ([parts.p[band]] if m.method == "piezometric" else [])
+    got = dist.gather(np.column_stack(cols))
     level = None
-    if z is not None:
-        z = np.concatenate(z)
-        if len(z):
+    if got is not None:
+        got = np.concatenate(got)
+        if len(got):
+            z = got[:, 0]
             top = (connected_extent(z, z.min(), m.gap * case.l0) if m.gap > 0 else z.max())
             level = top + 0.5 * case.l0
-            if p is not None:
-                p = np.concatenate(p)
+            if m.method == "piezometric":
                 deep = z < top - m.below * case.l0
+                p = got[deep, 1]
                 g = float(np.linalg.norm(case.physics.gravity))
-                level = (float(np.mean(z[deep] + p[deep] / (case.physics.density * g)))
-                         if deep.any() and np.any(p[deep] != 0.0) else None)
+                level = (float(np.mean(z[deep] + p / (case.physics.density * g)))
+                         if np.any(p != 0.0) else None)
     level = dist.bcast(level)
     return float("nan") if level is None else level - m.origin
 

@@ -83,6 +83,8 @@ BAD = [
                                             "line": [[0, 0], [0, 1]]}]), "monitors[0].line"),
     ("method-of-another-type", dict(monitors=[{"name": "q", "type": "flux", "method": "piezometric",
                                                "line": [[0, 0], [0, 1]]}]), "monitors[0].method"),
+    ("below-without-piezometric", dict(monitors=[{"name": "h", "type": "elevation", "at": 0.1,
+                                                  "below": 2.0}]), "monitors[0].below"),
 ]
 
 

@@ -29,8 +29,7 @@ def sec_spillway(b):
                 pr = read_probes(r.dir)
                 m = (pr["time"] >= t_s - 1e-9) & (pr["time"] <= t_s + 1 + 1e-9)
                 head = float(pr["head"][m].mean())
-                if "head_piezometric" in pr:
-                    piezo = float(np.nanmean(pr["head_piezometric"][m]))
+                piezo = float(np.nanmean(pr["head_piezometric"][m]))
         cost = r.wall / S["spillway_end"] if r.ok and r.wall else None
         rows.append([mm(l0), r.status_cell(), f(r.particles(), "d"), f(r.steps if r.ok else None, "d"),
                      r.wall_cell(), f(cost, ".0f"), f(t_s, ".1f"),

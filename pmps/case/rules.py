@@ -353,6 +353,10 @@ def _gauge(c, i, m, dim):
             raise CaseError(f"{path}.{k}: not used by type {m['type']}")
     if m["type"] != "elevation" and m["method"] != "top":
         raise CaseError(f"{path}.method: not used by type {m['type']}")
+    if m["method"] == "piezometric":
+        m["below"] = 4.0 if m["below"] is None else m["below"]
+    elif m["below"] is not None:
+        raise CaseError(f"{path}.below: only used by type elevation with method piezometric")
     if m["box"] is not None and (len(m["box"]) != 2 or
                                  any(lo >= hi for lo, hi in zip(*m["box"]))):
         raise CaseError(f"{path}.box: expected two points, the lower and upper corners")

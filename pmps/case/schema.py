@@ -407,9 +407,9 @@ class Monitor:
                       "under that top, as a stilling well on a bed tapping reads it (for "
                       "flow with straight, level streamlines, such as an approach channel; "
                       "nan before the first pressure solve).")
-    below: float = key("float0+", 4.0, "elevation, piezometric: only particles deeper than "
+    below: float = key("float0+", None, "elevation, piezometric: only particles deeper than "
                        "this under the band's top count (the surface rows' pressure is the "
-                       "free-surface rule's, not hydrostatic).", "l0")
+                       "free-surface rule's, not hydrostatic). Default 4.", "l0")
     line: tuple | None = key("points", None, "flux: the two ends of the line; the flux counts "
                              "positive towards the left of the direction of travel from the "
                              "first to the second (the way an inlet drawn the same way "
