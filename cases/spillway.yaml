@@ -46,6 +46,11 @@ physics:
   viscosity: 1.0e-6
 scheme:
   preset: improved
+  # the pull of the 1 ms step at every step, so the head does not depend on the step the
+  # Courant limit picks: without it the head fell from 1.065 to 1.047 Hd at Courant 0.3
+  # and below Hd, the reservoir draining, at 0.15
+  # (docs/validation.md, "The head, the pull and l0")
+  gamma_step: 1.0e-3
 time:
   end: 5.0
   dt_max: 1.0e-3
