@@ -85,6 +85,10 @@ BAD = [
                                                "line": [[0, 0], [0, 1]]}]), "monitors[0].method"),
     ("below-without-piezometric", dict(monitors=[{"name": "h", "type": "elevation", "at": 0.1,
                                                   "below": 2.0}]), "monitors[0].below"),
+    ("piezometric-without-gravity", dict(physics={"gravity": [0.0, 0.0]},
+                                         monitors=[{"name": "h", "type": "elevation", "at": 0.1,
+                                                    "method": "piezometric"}]),
+     "monitors[0].method"),
 ]
 
 

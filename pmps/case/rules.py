@@ -354,6 +354,10 @@ def _gauge(c, i, m, dim):
     if m["type"] != "elevation" and m["method"] != "top":
         raise CaseError(f"{path}.method: not used by type {m['type']}")
     if m["method"] == "piezometric":
+        g = c["physics"]["gravity"]
+        if g is not None and not any(g):
+            raise CaseError(f"{path}.method: piezometric reads z + P/(rho g), and "
+                            "physics.gravity is zero")
         m["below"] = 4.0 if m["below"] is None else m["below"]
     elif m["below"] is not None:
         raise CaseError(f"{path}.below: only used by type elevation with method piezometric")
