@@ -31,17 +31,18 @@ def initial_particles(case, dist, frame=None, generated=None) -> Particles:
         gid = np.arange(len(x), dtype=np.int64)
         u = initial_velocity(case, x, kind, getattr(generated, "region", None), wall)
         p, surface = np.zeros(len(x)), np.zeros(len(x), bool)
-        p_slow = np.zeros(len(x))
+        p_slow, accel = np.zeros(len(x)), np.zeros_like(x)
     else:
         wall = frame_walls(case, frame, x, kind, wall)
         gid, kind = frame["id"].astype(np.int64), frame["kind"].astype(np.int8)
         x, u, p = frame["position"], frame["velocity"], frame["pressure"]
         surface = frame["surface"].astype(bool)
         p_slow = frame.get("pressure_slow", np.zeros(len(x)))
+        accel = frame.get("acceleration", np.zeros_like(x))
     dist.cuts = _initial_cuts(x, dist)
     mine = dist.owner(x) == dist.rank
     return Particles(x[mine].copy(), u[mine].copy(), p[mine].copy(), kind[mine], gid[mine],
-                     surface[mine].copy(), wall[mine], p_slow[mine].copy())
+                     surface[mine].copy(), wall[mine], p_slow[mine].copy(), accel[mine].copy())
 
 
 def initial_velocity(case, x, kind, region=None, wall=None):

@@ -138,6 +138,7 @@ class Stepper:
             self.parts.u[self.parts.fluid] *= SETTLE_DAMPING
         # the water starts at rest (where it cannot rest, over a crest, it had begun to flow)
         self.parts.u[self.parts.fluid] = 0.0
+        self.parts.accel[self.parts.fluid] = 0.0
         self.t, self.step_count, self.extra_searches = 0.0, 0, 0
         # the summary's tallies and phase times are the run's (summary.json "settle": these)
         for tally in (self.pressure.iterations, getattr(self.gradient, "iterations", None),

@@ -70,8 +70,9 @@ class Particles:
     surface: np.ndarray = field(default=None)  # (N,) bool, free-surface (Dirichlet) flag of the last step
     wall: np.ndarray = field(default=None)     # (N,) int32 index of the case's wall entry, -1 for fluid
     p_slow: np.ndarray = field(default=None)   # (N,) running mean of p (scheme.compressibility_memory) [Pa]
+    accel: np.ndarray = field(default=None)    # (N, d) acceleration over the last step (scheme.wall_pressure dynamic) [m/s^2]
 
-    FIELDS = ("x", "u", "p", "kind", "gid", "surface", "wall", "p_slow")
+    FIELDS = ("x", "u", "p", "kind", "gid", "surface", "wall", "p_slow", "accel")
 
     def __post_init__(self):
         if self.surface is None:
@@ -80,6 +81,8 @@ class Particles:
             self.wall = np.full(len(self.p), -1, dtype=np.int32)
         if self.p_slow is None:
             self.p_slow = np.zeros(len(self.p))
+        if self.accel is None:
+            self.accel = np.zeros_like(self.x)
 
     @property
     def n(self):
@@ -113,11 +116,11 @@ class Particles:
         idx = slice(None) if idx is None else idx
         return np.column_stack([self.x[idx], self.u[idx], self.p[idx], self.kind[idx],
                                 self.gid[idx], self.surface[idx], self.wall[idx],
-                                self.p_slow[idx]]).astype(np.float64)
+                                self.p_slow[idx], self.accel[idx]]).astype(np.float64)
 
     @staticmethod
     def unpack(buf, dim):
-        buf = buf.reshape(-1, 2 * dim + 6)
+        buf = buf.reshape(-1, 3 * dim + 6)
         return Particles(np.ascontiguousarray(buf[:, :dim]),
                          np.ascontiguousarray(buf[:, dim:2 * dim]),
                          buf[:, 2 * dim].copy(),
@@ -125,7 +128,8 @@ class Particles:
                          buf[:, 2 * dim + 2].astype(np.int64),
                          buf[:, 2 * dim + 3].astype(bool),
                          buf[:, 2 * dim + 4].astype(np.int32),
-                         buf[:, 2 * dim + 5].copy())
+                         buf[:, 2 * dim + 5].copy(),
+                         np.ascontiguousarray(buf[:, 2 * dim + 6:]))
 
     @staticmethod
     def concat(parts, dim):

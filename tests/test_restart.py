@@ -165,3 +165,17 @@ def test_a_restart_carries_the_running_mean_of_the_pressure(tmp_path):
     plain = ("--set", "scheme.compressibility=0", "--set", "scheme.compressibility_memory=null")
     assert _pmps(DAM, "--out", c, "--set", "time.end=0.02", *plain, *SHORT).returncode == 0
     assert read_frames(c / "state.h5")[-1]["pressure_slow"] is None
+
+
+def test_a_restart_carries_the_acceleration_the_wall_pressure_uses(tmp_path):
+    """scheme.wall_pressure dynamic carries each fluid particle's acceleration of the last
+    step to the wall: the frames hold it and a restart goes on from it."""
+    keys = ("--set", "scheme.wall_pressure=dynamic") + SHORT
+    a, b = _stopped_and_straight(tmp_path, 0.04, 0.08, keys)
+    fa, fb = read_frames(a / "state.h5"), read_frames(b / "state.h5")
+    for x, y in zip(fa[1:], fb[1:]):
+        acc = _by_id(y, "acceleration")
+        assert np.abs(acc).max() > 1.0              # the falling column's
+        assert np.abs(_by_id(x, "acceleration") - acc).max() < 1e-4 * np.abs(acc).max()
+        assert np.abs(_by_id(x, "position") - _by_id(y, "position")).max() < 1e-7
+    assert read_frames(tmp_path / "straight" / "state.h5")[0]["acceleration"] is not None

@@ -1,5 +1,6 @@
-"""scheme.wall_pressure = extrapolated: the Adami et al. (2012) kernel
-(pmps.boundaries.wall_pressure.wall_extrapolation) against its twin and on hydrostatics."""
+"""scheme.wall_pressure = extrapolated and dynamic: the Adami et al. (2012) kernel
+(pmps.boundaries.wall_pressure.wall_extrapolation) against its twin, on hydrostatics and
+with each fluid particle's own pressure gradient."""
 
 import numpy as np
 import pytest
@@ -16,10 +17,12 @@ def test_wall_extrapolation_matches_twin_and_is_exact_for_hydrostatics(x2, kerne
     n = len(x2)
     fluid = rng.random(n) > 0.3
     rows = ~fluid
-    g = np.array([0.0, -9.81])
+    g = np.tile([0.0, -9.81], (n, 1))
     ptr, idx = nlist(x2, n, RE_LAP)
     p = rng.uniform(0.0, 1000.0, n)
-    out = wall_extrapolation(x2, p, ptr, idx, n, rows, fluid, RE_N, kernel, 1000.0, g)
+    # each particle's own grad P / rho (dynamic: g - a_j)
+    g_own = g - rng.normal(0.0, 3.0, (n, 2))
+    out = wall_extrapolation(x2, p, ptr, idx, n, rows, fluid, RE_N, kernel, 1000.0, g_own)
     _, r = pair_vectors(x2)
     for i in range(n):
         nb = fluid & (r[i] < RE_N) & (np.arange(n) != i)
@@ -27,7 +30,7 @@ def test_wall_extrapolation_matches_twin_and_is_exact_for_hydrostatics(x2, kerne
         if not rows[i] or w.sum() == 0:
             assert out[i] == p[i]
             continue
-        want = (w * (p + 1000.0 * (x2[i] - x2) @ g)).sum() / w.sum()
+        want = (w * (p + 1000.0 * ((x2[i] - x2) * g_own).sum(axis=1))).sum() / w.sum()
         assert out[i] == pytest.approx(want, rel=1e-12)
     # a hydrostatic fluid field is carried to the wall rows exactly
     ph = 1000.0 * 9.81 * (0.3 - x2[:, 1])
@@ -35,6 +38,12 @@ def test_wall_extrapolation_matches_twin_and_is_exact_for_hydrostatics(x2, kerne
                                        RE_N, kernel, 1000.0, g)
     has = np.array([(fluid & (r[i] < RE_N) & (np.arange(n) != i)).any() for i in range(n)])
     np.testing.assert_allclose(out[rows & has], ph[rows & has], rtol=1e-12)
+    # and so is the pressure of water accelerated uniformly by a, grad P = rho (g - a)
+    a = np.array([2.0, -1.0])
+    pl = 1000.0 * (x2 @ (g[0] - a))
+    out = wall_extrapolation(x2, np.where(fluid, pl, 0.0), ptr, idx, n, rows, fluid,
+                             RE_N, kernel, 1000.0, g - a)
+    np.testing.assert_allclose(out[rows & has], pl[rows & has], rtol=1e-9, atol=1e-9)
 
 
 # ---------------------------------------------------------------------------

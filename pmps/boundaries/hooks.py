@@ -34,7 +34,7 @@ from .inflow import Inlet
 from .outflow import BufferedOutlet, Outlet
 from .penetration import Penetration
 from .reflection import Reflection
-from .wall_pressure import ConcaveCorners, ExtrapolatedWallPressure
+from .wall_pressure import ConcaveCorners, DynamicWallPressure, ExtrapolatedWallPressure
 
 HOOKS = ("surface", "source", "after_solve", "after_move", "after_step", "remove", "create", "resume",
          "state", "counts", "summary")
@@ -122,6 +122,9 @@ def build(setup, extra=()):
             if s.wall_reflection:
                 out.append(Reflection(setup))
             out.append(Penetration(setup))
+        if s.wall_pressure == "dynamic":
+            # after the reflection: its after_move records the step's final acceleration
+            out.append(DynamicWallPressure(setup))
     out += [Inlet(setup, e) for e in case.inlets]
     out += [(BufferedOutlet if e.buffer > 0 else Outlet)(setup, e) for e in case.outlets]
     if setup.c.periodic is not None:

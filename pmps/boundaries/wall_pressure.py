@@ -3,6 +3,9 @@
 - extrapolated: the active, free wall particles take the fluid pressure carried to them
   hydrostatically (Adami et al. 2012) instead of their own PPE row's value; the wall rows
   stay in the PPE.
+- dynamic: the same with each fluid neighbour's acceleration of the last step, the
+  momentum equation's pressure gradient rho (g - a): on a curved wall it carries the
+  centripetal drop of the pressure towards the wall (:class:`DynamicWallPressure`).
 - corners: every wall row solves its own PPE row, except that the row of a concave
   corner's wall particle (one that stands for no stretch of the union's surface) asks
   for hydrostatics instead of the step source (:class:`ConcaveCorners`).
@@ -13,7 +16,7 @@ import numba
 import numpy as np
 
 from ..kernels import dist2, weight
-from ..particles import is_wall_row
+from ..particles import is_wall_row, moves
 from .shapes import wall_polyline
 from .solids import surface_shares
 
@@ -27,16 +30,39 @@ class ExtrapolatedWallPressure:
         c = self.c
         (p,) = st.exchange(st.p)
         rows = is_wall_row(st.parts.kind) & ~st.surface
-        st.p = wall_extrapolation(st.x, p, st.near.ptr, st.near.idx, st.n, rows, st.fluid,
-                                  c.re_n, c.kernel, c.rho, c.gravity)
+        water = moves(st.kind) & st.in_ppe          # the fluid and the first inflow row
+        st.p = wall_extrapolation(st.x, p, st.near.ptr, st.near.idx, st.n, rows, water,
+                                  c.re_n, c.kernel, c.rho, self.pressure_gradient(st))
+
+    def pressure_gradient(self, st):
+        """grad P / rho of every local fluid particle (ghosts too): gravity alone."""
+        return np.repeat(self.c.gravity[None, :], len(st.x), axis=0)
+
+
+class DynamicWallPressure(ExtrapolatedWallPressure):
+    """grad P / rho = g - a_j, a_j the fluid particle's acceleration over the last step
+    (Particles.accel, kept in frames for a restart): a fluid particle that follows a
+    curved wall is accelerated towards it, so the wall reads less than the hydrostatic
+    extrapolation (the spillway's crest: docs/validation.md)."""
+
+    def pressure_gradient(self, st):
+        (a,) = st.exchange(st.parts.accel)
+        return self.c.gravity[None, :] - a
+
+    def after_move(self, st, x, u):
+        # runs after the reflection (the last after_move hook but the inlets')
+        parts = st.parts
+        f = parts.fluid
+        parts.accel[f] = (u[f] - parts.u[f]) / st.dt
 
 
 @numba.njit(cache=True)
 def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rho, g):
     """Adami et al. (2012) wall pressure: for rows with rows[i],
-    P_i = sum_j (P_j + rho g.(x_i - x_j)) w_ij / sum_j w_ij over the fluid neighbours j
-    within re (the fluid pressure carried hydrostatically to the wall particle); other rows
-    and rows without a fluid neighbour keep p[i]."""
+    P_i = sum_j (P_j + rho g_j.(x_i - x_j)) w_ij / sum_j w_ij over the fluid neighbours j
+    within re, g (N, d) each particle's grad P / rho (gravity: the fluid pressure carried
+    hydrostatically to the wall particle); other rows and rows without a fluid neighbour
+    keep p[i]."""
     dim = x.shape[1]
     out = p[:nrows].copy()
     for i in range(nrows):
@@ -54,7 +80,7 @@ def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rh
                 continue
             h = 0.0
             for a in range(dim):
-                h += g[a] * (x[i, a] - x[j, a])
+                h += g[j, a] * (x[i, a] - x[j, a])
             sw += w
             swp += w * (p[j] + rho * h)
         if sw > 0.0:

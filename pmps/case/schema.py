@@ -216,7 +216,7 @@ class Scheme:
                             "neighbour's difference scaled by min(10, 1 + d_wall/d_fluid) "
                             "(Morris et al. 1997): no slip at the surface (viscous start-up "
                             "flows, cases/verify).")
-    wall_pressure: str = key(choice("ppe", "corners", "extrapolated"), None,
+    wall_pressure: str = key(choice("ppe", "corners", "extrapolated", "dynamic"), None,
                              "single_layer: pressure of the active, free wall particles used "
                              "by the gradient and written out: ppe, their own PPE row's "
                              "solution; corners, the same, except that a concave corner's "
@@ -224,7 +224,11 @@ class Scheme:
                              "sum_j w_ij (P_i - P_j) = rho sum_j w_ij g.(x_i - x_j) "
                              "(hydrostatics) instead of the source; extrapolated, the Shepard "
                              "average over the fluid within re_n of P_j + rho g.(x_wall - x_j) "
-                             "(Adami et al. 2012), the wall rows staying in the PPE.")
+                             "(Adami et al. 2012), the wall rows staying in the PPE; "
+                             "dynamic, the same with rho (g - a_j) for rho g, a_j the fluid "
+                             "particle's acceleration over the last step (the momentum "
+                             "equation's pressure gradient: a curved wall's centripetal "
+                             "pressure drop).")
     dummy_rows: int = key("int0+", None, "Rows of dummy particles behind each wall row (dummy "
                           "model); default ceil(re_lap) - 1, enough to fill re_lap.")
     source: str = key(Stage("source"), None, "PPE source S of -lap P = (rho/dt^2) S / n0.")

@@ -36,7 +36,7 @@ import numpy as np
 
 FIELDS = ("position", "velocity", "pressure", "kind", "id", "surface")
 # written in every frame since, read when present: older files' frames lack them
-OPTIONAL = ("wall", "pressure_slow")
+OPTIONAL = ("wall", "pressure_slow", "acceleration")
 # room kept free beside a frame (its metadata, probes.csv, summary.json, closing the file)
 SPARE_BYTES = 256 * 1024
 
@@ -53,9 +53,12 @@ class StateFile:
         its frames after that time dropped, new frames appended."""
         self.dist = dist
         # the fields of this run's frames: the running mean of P only where
-        # scheme.compressibility_memory keeps one
-        keeps_mean = case_dict.get("scheme", {}).get("compressibility_memory") is not None
-        self.fields = FIELDS + tuple(k for k in OPTIONAL if keeps_mean or k != "pressure_slow")
+        # scheme.compressibility_memory keeps one, the acceleration where the wall
+        # pressure uses it
+        scheme = case_dict.get("scheme", {})
+        kept = {"pressure_slow": scheme.get("compressibility_memory") is not None,
+                "acceleration": scheme.get("wall_pressure") == "dynamic"}
+        self.fields = FIELDS + tuple(k for k in OPTIONAL if kept.get(k, True))
         parallel = h5py.get_config().mpi and dist.size > 1
         if dist.size > 1 and not h5py.get_config().mpi:
             raise RuntimeError("h5py was not built with MPI: run under mpirun with Debian's "
@@ -131,7 +134,7 @@ class StateFile:
         data = {"position": parts.x, "velocity": parts.u, "pressure": parts.p,
                 "kind": parts.kind.astype(np.int8), "id": parts.gid.astype(np.int64),
                 "surface": parts.surface.astype(np.uint8), "wall": parts.wall.astype(np.int32),
-                "pressure_slow": parts.p_slow}
+                "pressure_slow": parts.p_slow, "acceleration": parts.accel}
         for key in self.fields:
             a = np.ascontiguousarray(data[key])
             ds = g.create_dataset(key, shape=(total,) + a.shape[1:], dtype=a.dtype)
@@ -231,7 +234,7 @@ def _last_frame(f, path):
     d["step"] = int(g.attrs["step"])
     d["next_id"] = int(g.attrs["next_id"]) if "next_id" in g.attrs else None
     dim = int(f.attrs["dim"]) if "dim" in f.attrs else d["position"].shape[-1]
-    for k in ("position", "velocity"):
+    for k in ("position", "velocity", "acceleration")[:3 if "acceleration" in d else 2]:
         if d[k].ndim != 2 or d[k].shape[1] != dim:
             raise ValueError(f"{path} is damaged (frame {g.name}: {k} has the shape "
                              f"{d[k].shape}, not (N, {dim}))")
