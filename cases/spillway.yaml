@@ -51,6 +51,11 @@ scheme:
   # and below Hd, the reservoir draining, at 0.15
   # (docs/validation.md, "The head, the pull and l0")
   gamma_step: 1.0e-3
+  # the wall reads the fluid's pressure carried with rho (g - a), a the fluid's
+  # acceleration: over the crest's tight upstream arc (radius 0.2 Hd) that is the
+  # centripetal drop that holds the flow to the wall (head 1.043 Hd against 1.065 at 5 mm;
+  # docs/validation.md, "The wall's pressure on the crest")
+  wall_pressure: dynamic
 time:
   end: 5.0
   dt_max: 1.0e-3
