@@ -91,21 +91,26 @@ def test_inflow_and_outflow_on_any_number_of_ranks(comm):
     assert ok, msg
 
 
-# (ramp, stop): the impulsive start stopped at 0.06 s; a 0.05 s ramp stopped at 0.03 s,
-# within it (the row it makes comes after the restart, at 0.075 s)
-@pytest.mark.parametrize("ramp,stop", [(0.0, 0.06), (0.05, 0.03)])
-def test_a_restart_continues_the_inflow_on_any_number_of_ranks(comm, shared_tmp, ramp, stop):
+# (ramp, stop, wall pressure): the impulsive start stopped at 0.06 s; a 0.05 s ramp stopped
+# at 0.03 s, within it (the row it makes comes after the restart, at 0.075 s); the same with
+# the wall pressure that carries each particle's acceleration in the frames
+@pytest.mark.parametrize("ramp,stop,wall_pressure", [(0.0, 0.06, None), (0.05, 0.03, None),
+                                                     (0.05, 0.03, "dynamic")])
+def test_a_restart_continues_the_inflow_on_any_number_of_ranks(comm, shared_tmp, ramp, stop,
+                                                               wall_pressure):
     def run(out, end, restart=False):
         raw = copy.deepcopy(SHORT_CHANNEL)
         raw["time"]["end"] = end
         raw["inlets"][0]["ramp"] = ramp
+        if wall_pressure:
+            raw["scheme"] = {"wall_pressure": wall_pressure}
         case = from_dict(raw)
         r = Run(case, str(out), Distributor(comm, axis=case.parallel.axis), quiet=True,
                 restart=restart)
         r.run()
         return r
 
-    a, b = shared_tmp / f"stopped{ramp}", shared_tmp / f"straight{ramp}"
+    a, b = (shared_tmp / f"{what}{ramp}{wall_pressure}" for what in ("stopped", "straight"))
     run(a, stop)
     ra = run(a, 0.12, restart=True)
     rb = run(b, 0.12)
@@ -122,6 +127,11 @@ def test_a_restart_continues_the_inflow_on_any_number_of_ranks(comm, shared_tmp,
             ok, msg = False, "kinds differ"
         elif la["boundaries"] != lb["boundaries"]:
             ok, msg = False, f"boundary state {la['boundaries']} against {lb['boundaries']}"
+        elif wall_pressure and not (
+                np.abs(la["acceleration"][oa]).max() > 1.0
+                and np.allclose(la["acceleration"][oa], lb["acceleration"][ob], rtol=0,
+                                atol=1e-3)):
+            ok, msg = False, "the accelerations differ from the run that never stopped"
         else:
             dx = np.abs(la["position"][oa] - lb["position"][ob]).max()
             ok, msg = dx < 1e-8, f"positions differ by {dx:.3g} m"
