@@ -234,7 +234,7 @@ def _last_frame(f, path):
     d["step"] = int(g.attrs["step"])
     d["next_id"] = int(g.attrs["next_id"]) if "next_id" in g.attrs else None
     dim = int(f.attrs["dim"]) if "dim" in f.attrs else d["position"].shape[-1]
-    for k in ("position", "velocity", "acceleration")[:3 if "acceleration" in d else 2]:
+    for k in [k for k in ("position", "velocity", "acceleration") if k in d]:
         if d[k].ndim != 2 or d[k].shape[1] != dim:
             raise ValueError(f"{path} is damaged (frame {g.name}: {k} has the shape "
                              f"{d[k].shape}, not (N, {dim}))")

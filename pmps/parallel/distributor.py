@@ -174,8 +174,9 @@ class Distributor:
         stay = dest == self.rank
         if self.max(np.count_nonzero(~stay)) == 0:
             return parts
-        packed = parts.pack()
-        blocks = [packed[(dest == r) & ~stay] for r in range(self.size)]
+        leave = np.flatnonzero(~stay)
+        packed = parts.pack(leave)                 # only the particles that go
+        blocks = [packed[dest[leave] == r] for r in range(self.size)]
         width = packed.shape[1]
         recv, _ = self._alltoallv(blocks, width)
         arrived = Particles.unpack(recv, parts.dim)
