@@ -128,3 +128,19 @@ def test_corners_change_only_the_corner_rows_source(comm):
     want = hydrostatic_rhs(a.x, a.w_lap, a.wide.ptr, a.wide.idx, a.n, rows, a.in_ppe,
                            c.lap_coef, c.rho, c.gravity)
     np.testing.assert_array_equal(sa.rhs[corner], want[rows])
+
+
+def test_dynamic_wall_pressure_takes_no_acceleration_from_free_surface_particles():
+    """wall_pressure dynamic: grad P / rho = g - a_j, except for free-surface particles,
+    whose P is held at 0 (their suction on the wall would go unanswered): g alone."""
+    from types import SimpleNamespace
+    from pmps.boundaries.wall_pressure import DynamicWallPressure
+    g = np.array([0.0, -9.81])
+    wp = DynamicWallPressure.__new__(DynamicWallPressure)
+    wp.c = SimpleNamespace(gravity=g)
+    accel = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+    st = SimpleNamespace(parts=SimpleNamespace(accel=accel),
+                         surface=np.array([False, True, False]),
+                         exchange=lambda *a: a)
+    np.testing.assert_array_equal(wp.pressure_gradient(st),
+                                  [g - accel[0], g, g - accel[2]])

@@ -46,8 +46,10 @@ class DynamicWallPressure(ExtrapolatedWallPressure):
     extrapolation (the spillway's crest: docs/validation.md)."""
 
     def pressure_gradient(self, st):
-        (a,) = st.exchange(st.parts.accel)
-        return self.c.gravity[None, :] - a
+        # a free-surface particle's P is held at 0, so nothing in the PPE answers the
+        # suction its own acceleration would put on the wall: it carries g alone
+        a, free = st.exchange(st.parts.accel, st.surface)
+        return self.c.gravity[None, :] - np.where(free[:, None], 0.0, a)
 
     def after_move(self, st, x, u):
         # runs after the reflection (the last after_move hook but the inlets')
