@@ -53,8 +53,8 @@ scheme:
   gamma_step: 1.0e-3
   # the wall reads the fluid's pressure carried with rho (g - a), a the fluid's
   # acceleration: over the crest's tight upstream arc (radius 0.2 Hd) that is the
-  # centripetal drop that holds the flow to the wall (head 1.043 Hd against 1.065 at 5 mm;
-  # docs/validation.md, "The wall's pressure on the crest")
+  # centripetal drop that holds the flow to the wall (head 1.054 / 1.038 Hd against
+  # 1.065 / 1.044 at 5 / 2.5 mm; docs/validation.md, "The wall's pressure on the crest")
   wall_pressure: dynamic
 time:
   end: 5.0
