@@ -33,6 +33,11 @@ from .particles import INFLOW, INFLOW_BACK, is_fluid, is_inflow
 from .references import DATA, REFERENCES, for_monitor
 
 
+def _gravity(case):
+    """|physics.gravity| of a run's case mapping [m/s^2] (0 without gravity)."""
+    return float(np.linalg.norm(case["physics"]["gravity"]))
+
+
 def _plt():
     import matplotlib
     matplotlib.use("Agg")
@@ -102,7 +107,7 @@ def plot_noise(run_dir, out, window=0.005):
         return None
     plt = _plt()
     rho = case["physics"]["density"]
-    g = float(np.linalg.norm(case["physics"]["gravity"])) or 9.81
+    g = _gravity(case) or 9.81
     H = max(hi[-1] - lo[-1] for lo, hi in map(fluid_bounds, case["fluid"]))
     scale = rho * g * H
     t = d["time"]
@@ -155,7 +160,7 @@ def plot_references(runs, out, g=None):
     paths = []
     case = load_case(runs[0])
     if g is None:
-        g = float(np.linalg.norm(case["physics"]["gravity"])) or 9.81
+        g = _gravity(case) or 9.81
     for m in case.get("monitors", []):
         ref = for_monitor(m)
         if ref is None:
@@ -196,7 +201,7 @@ def plot_snapshots(run_dir, out, times, vmax=None):
     name = os.path.basename(os.path.normpath(run_dir))
     case = load_case(run_dir)
     rho = case["physics"]["density"]
-    g = float(np.linalg.norm(case["physics"]["gravity"]))
+    g = _gravity(case)
     fluid_y = [hi[-1] - lo[-1] for lo, hi in map(fluid_bounds, case["fluid"])]
     paths = []
     # the frame nearest each time, each frame once
@@ -344,7 +349,7 @@ def plot_wall_pressure(run_dir, out):
     plt = _plt()
     l0 = case["particles"]["l0"]
     rho = case["physics"]["density"]
-    g = float(np.linalg.norm(case["physics"]["gravity"])) or 9.81
+    g = _gravity(case) or 9.81
     frames = _late_frames(run_dir)
     owner = _wall_index(case, l0)
     fig, axes = plt.subplots(len(curved), 1, figsize=(10, 3.6 * len(curved)), squeeze=False)

@@ -12,37 +12,44 @@ from test_operators import (KERNELS, RE_LAP, RE_N, nlist, pair_vectors,
 
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_wall_extrapolation_matches_twin_and_is_exact_for_hydrostatics(x2, kernel):
-    # Adami et al. (2012): P_w = sum_f (P_f + rho g.(x_w - x_f)) w / sum_f w over the fluid
+    # Adami et al. (2012), with the fluid's acceleration a_f (dynamic):
+    # P_w = sum_f (P_f + rho (g - a_f).(x_w - x_f)) w / sum_f w over the fluid
     rng = np.random.default_rng(13)
     n = len(x2)
     fluid = rng.random(n) > 0.3
     rows = ~fluid
-    g = np.tile([0.0, -9.81], (n, 1))
+    g = np.array([0.0, -9.81])
     ptr, idx = nlist(x2, n, RE_LAP)
     p = rng.uniform(0.0, 1000.0, n)
-    # each particle's own grad P / rho (dynamic: g - a_j)
-    g_own = g - rng.normal(0.0, 3.0, (n, 2))
-    out = wall_extrapolation(x2, p, ptr, idx, n, rows, fluid, RE_N, kernel, 1000.0, g_own)
-    _, r = pair_vectors(x2)
-    for i in range(n):
-        nb = fluid & (r[i] < RE_N) & (np.arange(n) != i)
-        w = w_np(r[i], RE_N, kernel) * nb
-        if not rows[i] or w.sum() == 0:
-            assert out[i] == p[i]
-            continue
-        want = (w * (p + 1000.0 * ((x2[i] - x2) * g_own).sum(axis=1))).sum() / w.sum()
-        assert out[i] == pytest.approx(want, rel=1e-12)
+    # dynamic: each particle's acceleration, except where it is masked out
+    accel = rng.normal(0.0, 3.0, (n, 2))
+    use = rng.random(n) > 0.3
+    a_used = np.where(use[:, None], accel, 0.0)
+    none = (np.zeros((0, 0)), np.zeros(0, dtype=bool))
+    for args, a_want in ((none, np.zeros((n, 2))), ((accel, use), a_used)):
+        out = wall_extrapolation(x2, p, ptr, idx, n, rows, fluid, RE_N, kernel, 1000.0, g,
+                                 *args)
+        _, r = pair_vectors(x2)
+        for i in range(n):
+            nb = fluid & (r[i] < RE_N) & (np.arange(n) != i)
+            w = w_np(r[i], RE_N, kernel) * nb
+            if not rows[i] or w.sum() == 0:
+                assert out[i] == p[i]
+                continue
+            h = ((x2[i] - x2) * (g - a_want)).sum(axis=1)
+            want = (w * (p + 1000.0 * h)).sum() / w.sum()
+            assert out[i] == pytest.approx(want, rel=1e-12)
     # a hydrostatic fluid field is carried to the wall rows exactly
     ph = 1000.0 * 9.81 * (0.3 - x2[:, 1])
     out = wall_extrapolation(x2, np.where(fluid, ph, 0.0), ptr, idx, n, rows, fluid,
-                                       RE_N, kernel, 1000.0, g)
+                             RE_N, kernel, 1000.0, g, *none)
     has = np.array([(fluid & (r[i] < RE_N) & (np.arange(n) != i)).any() for i in range(n)])
     np.testing.assert_allclose(out[rows & has], ph[rows & has], rtol=1e-12)
     # and so is the pressure of water accelerated uniformly by a, grad P = rho (g - a)
     a = np.array([2.0, -1.0])
-    pl = 1000.0 * (x2 @ (g[0] - a))
+    pl = 1000.0 * (x2 @ (g - a))
     out = wall_extrapolation(x2, np.where(fluid, pl, 0.0), ptr, idx, n, rows, fluid,
-                             RE_N, kernel, 1000.0, g - a)
+                             RE_N, kernel, 1000.0, g, np.tile(a, (n, 1)), np.ones(n, bool))
     np.testing.assert_allclose(out[rows & has], pl[rows & has], rtol=1e-9, atol=1e-9)
 
 
@@ -131,16 +138,14 @@ def test_corners_change_only_the_corner_rows_source(comm):
 
 
 def test_dynamic_wall_pressure_takes_no_acceleration_from_free_surface_particles():
-    """wall_pressure dynamic: grad P / rho = g - a_j, except for free-surface particles,
-    whose P is held at 0 (their suction on the wall would go unanswered): g alone."""
+    """wall_pressure dynamic: every particle's acceleration enters the extrapolation
+    except the free-surface particles', whose P is held at 0 (their suction on the wall
+    would go unanswered)."""
     from types import SimpleNamespace
     from pmps.boundaries.wall_pressure import DynamicWallPressure
-    g = np.array([0.0, -9.81])
-    wp = DynamicWallPressure.__new__(DynamicWallPressure)
-    wp.c = SimpleNamespace(gravity=g)
     accel = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
     st = SimpleNamespace(parts=SimpleNamespace(accel=accel),
                          surface=np.array([False, True, False]),
                          exchange=lambda *a: a)
-    np.testing.assert_array_equal(wp.pressure_gradient(st),
-                                  [g - accel[0], g, g - accel[2]])
+    a, used = DynamicWallPressure.accelerations(None, st)
+    assert a is accel and used.tolist() == [True, False, True]

@@ -22,6 +22,9 @@ from .solids import surface_shares
 
 
 class ExtrapolatedWallPressure:
+    # no acceleration: P_j carried with rho g alone
+    NO_ACCEL = np.zeros((0, 0)), np.zeros(0, dtype=bool)
+
     def __init__(self, setup):
         c = setup.c
         self.c = c
@@ -31,25 +34,27 @@ class ExtrapolatedWallPressure:
         (p,) = st.exchange(st.p)
         rows = is_wall_row(st.parts.kind) & ~st.surface
         water = moves(st.kind) & st.in_ppe          # the fluid and the first inflow row
+        accel, accelerated = self.accelerations(st)
         st.p = wall_extrapolation(st.x, p, st.near.ptr, st.near.idx, st.n, rows, water,
-                                  c.re_n, c.kernel, c.rho, self.pressure_gradient(st))
+                                  c.re_n, c.kernel, c.rho, c.gravity, accel, accelerated)
 
-    def pressure_gradient(self, st):
-        """grad P / rho of every local fluid particle (ghosts too): gravity alone."""
-        return np.repeat(self.c.gravity[None, :], len(st.x), axis=0)
+    def accelerations(self, st):
+        """(a (N, d), mask (N,)) of the local particles (ghosts too) whose acceleration
+        enters the extrapolation; empty arrays: none does."""
+        return self.NO_ACCEL
 
 
 class DynamicWallPressure(ExtrapolatedWallPressure):
-    """grad P / rho = g - a_j, a_j the fluid particle's acceleration over the last step
-    (Particles.accel, kept in frames for a restart): a fluid particle that follows a
-    curved wall is accelerated towards it, so the wall reads less than the hydrostatic
-    extrapolation (the spillway's crest: docs/validation.md)."""
+    """P_j carried with rho (g - a_j), a_j the fluid particle's acceleration over the
+    last step (Particles.accel, kept in frames for a restart): a fluid particle that
+    follows a curved wall is accelerated towards it, so the wall reads less than the
+    hydrostatic extrapolation (the spillway's crest: docs/validation.md)."""
 
-    def pressure_gradient(self, st):
+    def accelerations(self, st):
         # a free-surface particle's P is held at 0, so nothing in the PPE answers the
         # suction its own acceleration would put on the wall: it carries g alone
         a, free = st.exchange(st.parts.accel, st.surface)
-        return self.c.gravity[None, :] - np.where(free[:, None], 0.0, a)
+        return a, ~free
 
     def after_move(self, st, x, u):
         # runs after the reflection (the last after_move hook but the inlets')
@@ -59,13 +64,16 @@ class DynamicWallPressure(ExtrapolatedWallPressure):
 
 
 @numba.njit(cache=True)
-def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rho, g):
+def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rho, g,
+                       accel, accelerated):
     """Adami et al. (2012) wall pressure: for rows with rows[i],
-    P_i = sum_j (P_j + rho g_j.(x_i - x_j)) w_ij / sum_j w_ij over the fluid neighbours j
-    within re, g (N, d) each particle's grad P / rho (gravity: the fluid pressure carried
-    hydrostatically to the wall particle); other rows and rows without a fluid neighbour
-    keep p[i]."""
+    P_i = sum_j (P_j + rho (g - a_j).(x_i - x_j)) w_ij / sum_j w_ij over the fluid
+    neighbours j within re (the fluid pressure carried to the wall particle with the
+    momentum equation's grad P = rho (g - a)); a_j = accel[j] where accelerated[j], else 0
+    (empty arrays: 0 for all, the hydrostatic carry).  Other rows and rows without a
+    fluid neighbour keep p[i]."""
     dim = x.shape[1]
+    with_accel = accel.shape[0] > 0
     out = p[:nrows].copy()
     for i in range(nrows):
         if not rows[i]:
@@ -81,8 +89,12 @@ def wall_extrapolation(x, p, indptr, indices, nrows, rows, fluid, re, kernel, rh
             if w == 0.0:
                 continue
             h = 0.0
-            for a in range(dim):
-                h += g[j, a] * (x[i, a] - x[j, a])
+            if with_accel and accelerated[j]:
+                for a in range(dim):
+                    h += (g[a] - accel[j, a]) * (x[i, a] - x[j, a])
+            else:
+                for a in range(dim):
+                    h += g[a] * (x[i, a] - x[j, a])
             sw += w
             swp += w * (p[j] + rho * h)
         if sw > 0.0:

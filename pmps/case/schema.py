@@ -228,7 +228,7 @@ class Scheme:
                              "dynamic, the same with rho (g - a_j) for rho g, a_j the fluid "
                              "particle's acceleration over the last step (the momentum "
                              "equation's pressure gradient: a curved wall's centripetal "
-                             "pressure drop).")
+                             "pressure drop), free-surface particles carrying rho g alone.")
     dummy_rows: int = key("int0+", None, "Rows of dummy particles behind each wall row (dummy "
                           "model); default ceil(re_lap) - 1, enough to fill re_lap.")
     source: str = key(Stage("source"), None, "PPE source S of -lap P = (rho/dt^2) S / n0.")
