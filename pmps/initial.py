@@ -11,7 +11,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .case.rules import fluid_bounds
-from .particles import KIND_NAMES, Particles, is_fluid, is_inflow, is_solid
+from .particles import KIND_NAMES, Particles, acceleration_width, is_fluid, is_inflow, is_solid
 
 
 class RestartError(ValueError):
@@ -27,18 +27,20 @@ def initial_particles(case, dist, frame=None, generated=None) -> Particles:
         from .geometry import generate
         generated = generate(case)
     x, kind, wall = generated
+    width = acceleration_width(case.scheme.wall_pressure, case.dim)
     if frame is None:
         gid = np.arange(len(x), dtype=np.int64)
         u = initial_velocity(case, x, kind, getattr(generated, "region", None), wall)
         p, surface = np.zeros(len(x)), np.zeros(len(x), bool)
-        p_slow, accel = np.zeros(len(x)), np.zeros_like(x)
+        p_slow, accel = np.zeros(len(x)), np.zeros((len(x), width))
     else:
         wall = frame_walls(case, frame, x, kind, wall)
         gid, kind = frame["id"].astype(np.int64), frame["kind"].astype(np.int8)
         x, u, p = frame["position"], frame["velocity"], frame["pressure"]
         surface = frame["surface"].astype(bool)
         p_slow = frame.get("pressure_slow", np.zeros(len(x)))
-        accel = frame.get("acceleration", np.zeros_like(x))
+        accel = frame.get("acceleration")
+        accel = np.zeros((len(x), width)) if accel is None else accel
     dist.cuts = _initial_cuts(x, dist)
     mine = dist.owner(x) == dist.rank
     return Particles(x[mine].copy(), u[mine].copy(), p[mine].copy(), kind[mine], gid[mine],

@@ -70,7 +70,9 @@ class Particles:
     surface: np.ndarray = field(default=None)  # (N,) bool, free-surface (Dirichlet) flag of the last step
     wall: np.ndarray = field(default=None)     # (N,) int32 index of the case's wall entry, -1 for fluid
     p_slow: np.ndarray = field(default=None)   # (N,) running mean of p (scheme.compressibility_memory) [Pa]
-    accel: np.ndarray = field(default=None)    # (N, d) acceleration over the last step (scheme.wall_pressure dynamic) [m/s^2]
+    # (N, d) acceleration over the last step [m/s^2] where scheme.wall_pressure dynamic
+    # reads it (acceleration_width), else (N, 0): not carried
+    accel: np.ndarray = field(default=None)
 
     FIELDS = ("x", "u", "p", "kind", "gid", "surface", "wall", "p_slow", "accel")
 
@@ -82,7 +84,7 @@ class Particles:
         if self.p_slow is None:
             self.p_slow = np.zeros(len(self.p))
         if self.accel is None:
-            self.accel = np.zeros_like(self.x)
+            self.accel = np.zeros((len(self.p), 0))
 
     @property
     def n(self):
@@ -119,8 +121,8 @@ class Particles:
                                 self.p_slow[idx], self.accel[idx]]).astype(np.float64)
 
     @staticmethod
-    def unpack(buf, dim):
-        buf = buf.reshape(-1, 3 * dim + 6)
+    def unpack(buf, dim, accel_width):
+        buf = buf.reshape(-1, 2 * dim + 6 + accel_width)
         return Particles(np.ascontiguousarray(buf[:, :dim]),
                          np.ascontiguousarray(buf[:, dim:2 * dim]),
                          buf[:, 2 * dim].copy(),
@@ -136,5 +138,15 @@ class Particles:
         if not parts:
             return Particles(np.zeros((0, dim)), np.zeros((0, dim)), np.zeros(0),
                              np.zeros(0, np.int8), np.zeros(0, np.int64))
-        return Particles(*(np.concatenate([getattr(p, f) for p in parts])
-                           for f in Particles.FIELDS))
+        # particles made without an acceleration (an inlet's) start from none
+        width = max(p.accel.shape[1] for p in parts)
+        cols = {f: [getattr(p, f) for p in parts] for f in Particles.FIELDS}
+        cols["accel"] = [a if a.shape[1] == width else np.zeros((len(a), width))
+                         for a in cols["accel"]]
+        return Particles(*(np.concatenate(cols[f]) for f in Particles.FIELDS))
+
+
+def acceleration_width(wall_pressure, dim):
+    """Columns of Particles.accel a run carries: d where ``wall_pressure`` (the case's
+    scheme.wall_pressure) reads the fluid's acceleration (dynamic), else none."""
+    return dim if wall_pressure == "dynamic" else 0

@@ -34,6 +34,8 @@ import sys
 import h5py
 import numpy as np
 
+from ..particles import acceleration_width
+
 FIELDS = ("position", "velocity", "pressure", "kind", "id", "surface")
 # written in every frame since, read when present: older files' frames lack them
 OPTIONAL = ("wall", "pressure_slow", "acceleration")
@@ -57,7 +59,7 @@ class StateFile:
         # pressure uses it
         scheme = case_dict.get("scheme", {})
         kept = {"pressure_slow": scheme.get("compressibility_memory") is not None,
-                "acceleration": scheme.get("wall_pressure") == "dynamic"}
+                "acceleration": acceleration_width(scheme.get("wall_pressure"), dim) > 0}
         self.fields = FIELDS + tuple(k for k in OPTIONAL if kept.get(k, True))
         parallel = h5py.get_config().mpi and dist.size > 1
         if dist.size > 1 and not h5py.get_config().mpi:

@@ -179,7 +179,7 @@ class Distributor:
         blocks = [packed[dest[leave] == r] for r in range(self.size)]
         width = packed.shape[1]
         recv, _ = self._alltoallv(blocks, width)
-        arrived = Particles.unpack(recv, parts.dim)
+        arrived = Particles.unpack(recv, parts.dim, parts.accel.shape[1])
         return Particles.concat([parts.select(stay), arrived], parts.dim)
 
     def halo(self, x_owned, width, periodic=None) -> "Halo":
