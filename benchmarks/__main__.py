@@ -29,7 +29,7 @@ def main(argv=None):
     g.add_argument("--stress", action="store_const", dest="preset", const="stress",
                    help="the stress tests only (long)")
     g.add_argument("--spillway", action="store_const", dest="preset", const="spillway",
-                   help="the spillway at 5 and 2.5 mm to 5 s (hours on 2 cores)")
+                   help="the spillway at 5 and 2.5 mm to 5 s (15 minutes on 2 cores)")
     g.add_argument("--impact", action="store_const", dest="preset", const="impact",
                    help="the dam break's impact on the far wall at 8, 4 and 2 mm to 1 s")
     ap.add_argument("--out", default=None, help="report directory (default runs/bench_PRESET)")

@@ -2,13 +2,13 @@
 # (method.md section 7): a USACE-WES standard crest, design head Hd = 0.0508 m, vertical
 # upstream face, weir height 0.20 m, 60-degree chute, zero bed slope.  Water starts level
 # at Hd over the crest and at rest; an inlet 0.5 m upstream feeds it at 0.1025 m/s (the
-# paper's figure, reached over a 0.1 s ramp; q = 0.0256 m^2/s over the inlet's 0.25 m, consistent with the weir
-# formula: pmps/data/usace_wes_crest_geometry_vertical_face.csv and the estimates in the
+# paper's figure, reached over a 0.15 s ramp; q = 0.0256 m^2/s over the inlet's 0.25 m,
+# consistent with the weir formula: pmps/data/usace_wes_crest_geometry_vertical_face.csv and the estimates in the
 # source's chatila_tabbara_2004_derived_estimates.csv put P near 0.20 m).  What spills
 # runs down the chute and leaves through the outlet at its end.
 #
-#   launch/run cases/spillway.yaml                             # 2 ranks, l0 = 5 mm
-#   launch/run cases/spillway.yaml --set particles.l0=0.0025   # the finer resolution
+#   launch/run cases/spillway.yaml                             # 2 ranks, l0 = 2.5 mm, ~8 min
+#   launch/run cases/spillway.yaml --set particles.l0=0.005    # a quick look, ~1 min
 #   .venv/bin/python -m pmps plot runs/spillway                # nappe, crest pressures
 #
 # Gauges (probes.csv): head, the water level 4 Hd upstream above the crest [m] (the
@@ -20,7 +20,9 @@ domain:
   lower: [-0.58, -0.03]      # room for the original preset's dummy rows too
   upper: [0.3, 0.4]
 particles:
-  l0: 0.005
+  # 2.5 mm (Hd = 20 l0): steady from about 1 s, the head within 4 % of Hd; at 5 mm it
+  # stands 5-6 % over (docs/validation.md, "Spillway")
+  l0: 0.0025
 fluid:
   # the reservoir, level at 0.2508 m (Hd over the crest), the weir cutting it; its x
   # extent a whole number of l0 from the face (97 at 5 mm, 194 at 2.5 mm), so the lattice
@@ -38,7 +40,7 @@ inlets:
   - name: in
     points: [[-0.499326, 0.2508], [-0.499326, 0.0]]   # flowing in +x
     velocity: 0.1025
-    ramp: 0.1                # the inflow starts from rest over 0.1 s (not impulsively)
+    ramp: 0.15               # the inflow starts from rest over 0.15 s (not impulsively)
 outlets:
   - name: out                # below the chute's end (x = 0.1354 m, y = 0.05 m)
     points: [[0.1354, 0.05], [0.3, 0.05]]
@@ -57,11 +59,11 @@ scheme:
   # 1.065 / 1.044 at 5 / 2.5 mm; docs/validation.md, "The wall's pressure on the crest")
   wall_pressure: dynamic
 time:
-  end: 5.0
+  end: 3.0
   dt_max: 1.0e-3
-  # 40 steps at rest before t = 0: the water takes the scheme's hydrostatic state, so with
+  # 200 steps at rest before t = 0: the water takes the scheme's hydrostatic state, so with
   # the ramp the pressure at t = 0.01 s is the still reservoir's (docs/validation.md)
-  settle: 40
+  settle: 200
 output:
   interval: 0.1
   probe_interval: 0.01

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from helpers import pmps_cli, small_tank
+from helpers import ROOT, pmps_cli, small_tank
 from pmps.boundaries.openings import InletRows
 from pmps.case import CaseError, from_dict
 from pmps.io.hdf5 import read_frames
@@ -108,3 +108,20 @@ def test_settling_starts_the_tank_at_the_schemes_hydrostatic_level(tmp_path):
     s = json.loads((tmp_path / "s30" / "summary.json").read_text())
     assert s["settle"]["steps"] == 30
     assert s["steps"] == len(s["ppe_iterations"]["per_step"]) == 100
+
+
+def test_the_shipped_spillway_starts_at_the_still_reservoirs_pressure(tmp_path):
+    """cases/spillway.yaml as shipped (its settling and inflow ramp), at the quick 5 mm on
+    one rank, to t = 0.01 s: the largest pressure anywhere within 2 % of the still
+    reservoir's rho g (H + l0/2), H = 0.2508 m (issue 14; with 40 settling steps and a
+    0.1 s ramp it was 1.023, the wall at the inlet's foot carrying the ramp's pressure)."""
+    out = tmp_path / "start"
+    r = pmps_cli(ROOT / "cases" / "spillway.yaml", "--out", out, "--quiet",
+                 "--set", "particles.l0=0.005", "--set", "time.end=0.01",
+                 "--set", "output.interval=0.01")
+    assert r.returncode == 0, r.stderr
+    last = read_frames(out / "state.h5")[-1]
+    assert last["time"] == pytest.approx(0.01)
+    ratio = last["pressure"].max() / (1000.0 * 9.81 * (0.2508 + 0.005 / 2))
+    print(f"\nspillway at 0.01 s: largest pressure / rho g (H + l0/2) = {ratio:.4f}")
+    assert abs(ratio - 1.0) < 0.02
