@@ -87,11 +87,12 @@ def plot_histories(runs, out):
         ax.set_ylabel(units.get(col, f"{col}: pressure [Pa]"), fontsize=9)
         ax.ticklabel_format(axis="y", useOffset=False)    # values as read, no "+1" offset
         ax.grid(alpha=0.3)
-    # the legend above the first panel, clear of every curve
-    axes[0, 0].legend(fontsize=8, loc="lower left", bbox_to_anchor=(0.0, 1.02), ncol=2,
-                      borderaxespad=0.0)
-    fig.suptitle(f"{case['name']}: probe pressures and monitors against time", fontsize=10)
+    axes[0, 0].set_title(f"{case['name']}: probe pressures and monitors against time",
+                         fontsize=10)
     axes[-1, 0].set_xlabel("time [s]")
+    # the key under the time axis, clear of every curve and of the title
+    axes[-1, 0].legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.3), ncol=2,
+                       borderaxespad=0.0)
     return _save(fig, out, "probes.png")
 
 

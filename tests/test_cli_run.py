@@ -251,7 +251,7 @@ def test_snapshots_draw_the_inflow_rows_apart_from_the_walls(tmp_path, monkeypat
 def test_probe_history_axes_name_quantity_and_unit(tmp_path, monkeypatch):
     """probes.png: each axis names its column, what it measures and its unit (a flux in
     m^2/s, a count in particles, a probe in Pa), the case is named, and the key sits
-    above the panels."""
+    clear of the panels and of the title."""
     import yaml
     from pmps import plot
     from pmps.case import load
@@ -271,5 +271,8 @@ def test_probe_history_axes_name_quantity_and_unit(tmp_path, monkeypatch):
     assert labels == ["p_bed: pressure [Pa]", "q_in: flux [m^2/s]", "q_out: flux [m^2/s]",
                       "h_mid: surface elevation [m]", "created: created [particles]",
                       "removed: removed [particles]", "lost: removed [particles]"]
-    assert "channel" in fig._suptitle.get_text()
-    _keys_clear_of_the_data(fig)
+    title = fig.axes[0].title
+    assert "channel" in title.get_text()
+    (key,) = _keys_clear_of_the_data(fig)
+    r = fig.canvas.get_renderer()
+    assert not key.get_window_extent(r).overlaps(title.get_window_extent(r))
