@@ -277,6 +277,27 @@ def test_the_channel_makes_rows_removes_with_fresh_ids_and_keeps_its_volume(tmp_
     assert abs(m["q_removed"] / m["q_created"] - 1.0) < 0.1, m
 
 
+def test_fluid_behind_the_inlet_is_removed_along_the_whole_line():
+    """A line 0.0523 m long holds 10 columns of 5 mm and leaves a 2.3 mm strip under the
+    last one, by the bed: fluid that slips back behind the line there is backflow too
+    (on the 1.25 mm spillway it had slid along the bed to its end and out of the domain),
+    as it is among the rows; fluid in front of the line, past its ends or not fluid stays."""
+    from types import SimpleNamespace
+    from pmps.boundaries.inflow import Inlet
+    case = from_dict(channel(inlets=[_inlet(points=[[0.0, 0.0523], [0.0, 0.0]])]))
+    inlet = Inlet(SimpleNamespace(case=case, dist=SerialDist()), case.inlets[0])
+    assert inlet.rows.ncol == 10
+    x = np.array([[-0.001, 0.001],      # behind, in the strip under the last column
+                  [-0.001, 0.03],       # behind, among the rows
+                  [0.001, 0.001],       # in front of the line
+                  [-0.001, 0.06],       # behind, but above the line's top end
+                  [-0.001, 0.002]])     # behind, in the strip, a wall particle
+    kind = np.array([FLUID, FLUID, FLUID, FLUID, WALL], np.int8)
+    parts = Particles(x, np.zeros_like(x), np.zeros(5), kind, np.arange(5))
+    assert inlet.remove(parts, 0.0).tolist() == [True, True, False, False, False]
+    assert inlet.backflow == 2
+
+
 def stopped_and_straight(tmp_path, stop, end, *extra):
     """The channel run to ``end`` twice: stopped at ``stop`` and restarted, and straight
     through (each must finish); their run directories."""

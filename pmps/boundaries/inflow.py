@@ -82,11 +82,12 @@ class Inlet:
                          np.zeros(n, np.int64))
 
     def remove(self, parts, t):
-        """Fluid that went back behind the line, among the inflow rows (collective)."""
+        """Fluid that went back behind the line anywhere along it (collective): among the
+        inflow rows, or past the end of the last column, where a line that is not a whole
+        number of l0 leaves a strip under the rows (the spillway's 0.8 mm at the bed)."""
         along, s = self.rows.line.coords(parts.x)
         inside = ((parts.x >= self.lower) & (parts.x <= self.upper)).all(axis=1)
-        back = (parts.fluid & inside & self.rows.line.within(along, self.rows.ncol * self.rows.l0)
-                & (s < 0.0))
+        back = parts.fluid & inside & self.rows.line.within(along) & (s < 0.0)
         n = self.dist.sum(int(back.sum()))
         if not n:
             return None
