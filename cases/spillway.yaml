@@ -38,7 +38,9 @@ walls:
       - wes_crest: {apex: [0.0, 0.2], design_head: 0.0508, chute_angle: 60, chute_to: 0.05}
 inlets:
   - name: in
-    points: [[-0.499326, 0.2508], [-0.499326, 0.0]]   # flowing in +x
+    # flowing in +x; 0.25 m, a whole number of l0, so its rows line up with the
+    # reservoir's from the bed (0.2508 m left a strip under them: docs/boundaries.md)
+    points: [[-0.499326, 0.25], [-0.499326, 0.0]]
     velocity: 0.1025
     ramp: 0.15               # the inflow starts from rest over 0.15 s (not impulsively)
 outlets:
