@@ -38,8 +38,8 @@ walls:
       - wes_crest: {apex: [0.0, 0.2], design_head: 0.0508, chute_angle: 60, chute_to: 0.05}
 inlets:
   - name: in
-    # flowing in +x; 0.25 m, a whole number of l0, so its rows line up with the
-    # reservoir's from the bed (0.2508 m left a strip under them: docs/boundaries.md)
+    # flowing in +x, down to the bed: its columns are laid from there, in line with the
+    # reservoir's rows (docs/boundaries.md)
     points: [[-0.499326, 0.25], [-0.499326, 0.0]]
     velocity: 0.1025
     ramp: 0.15               # the inflow starts from rest over 0.15 s (not impulsively)

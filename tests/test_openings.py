@@ -277,21 +277,32 @@ def test_the_channel_makes_rows_removes_with_fresh_ids_and_keeps_its_volume(tmp_
     assert abs(m["q_removed"] / m["q_created"] - 1.0) < 0.1, m
 
 
-def test_fluid_behind_the_inlet_is_removed_along_the_whole_line():
-    """A line 0.0523 m long holds 10 columns of 5 mm and leaves a 2.3 mm strip under the
-    last one, by the bed: fluid that slips back behind the line there is backflow too
-    (on the 1.25 mm spillway it had slid along the bed to its end and out of the domain),
-    as it is among the rows; fluid in front of the line, past its ends or not fluid stays."""
+def test_an_inlet_lays_its_columns_from_the_bed_and_removes_backflow_along_its_length():
+    """A line 0.0523 m long, drawn down to the bed, holds 10 columns of 5 mm: they are laid
+    from its lower end, in line with the water's rows (l0/2, 3 l0/2, ... above the bed),
+    leaving the 2.3 mm remainder at the top (laid from the first point they had stood
+    0.8 mm off the spillway's reservoir rows, over a strip by the bed along which backflow
+    slid out of the domain). Fluid behind the line anywhere along it is backflow, the
+    remainder included; fluid in front of the line, past its ends or not fluid stays."""
     from types import SimpleNamespace
     from pmps.boundaries.inflow import Inlet
     case = from_dict(channel(inlets=[_inlet(points=[[0.0, 0.0523], [0.0, 0.0]])]))
     inlet = Inlet(SimpleNamespace(case=case, dist=SerialDist()), case.inlets[0])
-    assert inlet.rows.ncol == 10
-    x = np.array([[-0.001, 0.001],      # behind, in the strip under the last column
+    rows = inlet.rows
+    assert rows.ncol == 10
+    x0, _ = rows.initial()
+    assert np.allclose(np.unique(np.round(x0[:, 1], 9)), L0 * (np.arange(10) + 0.5))
+    assert np.array_equal(rows.place(x0, inlet.travel)[0], np.repeat(np.arange(10), 4))
+    # drawn up from the bed the same columns come first to last from the bed
+    up = InletRows(from_dict(channel(inlets=[_inlet(points=[[0.0, 0.0], [0.0, 0.0523]],
+                                                    fluid_side="right")])).inlets[0], L0,
+                   (0.0, -9.81))
+    assert up.start == 0.0 and np.allclose(up.along, L0 * (np.arange(10) + 0.5))
+    x = np.array([[-0.001, 0.051],      # behind, in the remainder above the top column
                   [-0.001, 0.03],       # behind, among the rows
                   [0.001, 0.001],       # in front of the line
                   [-0.001, 0.06],       # behind, but above the line's top end
-                  [-0.001, 0.002]])     # behind, in the strip, a wall particle
+                  [-0.001, 0.002]])     # behind, a wall particle
     kind = np.array([FLUID, FLUID, FLUID, FLUID, WALL], np.int8)
     parts = Particles(x, np.zeros_like(x), np.zeros(5), kind, np.arange(5))
     assert inlet.remove(parts, 0.0).tolist() == [True, True, False, False, False]

@@ -32,21 +32,26 @@ class OpenLine:
         r = x - self.a
         return r @ self.t, r @ self.n
 
-    def within(self, along, upto=None):
-        """Points whose projection falls on the line (or on its first ``upto`` metres)."""
-        return (along >= 0.0) & (along <= (self.length if upto is None else upto))
+    def within(self, along):
+        """Points whose projection falls on the line."""
+        return (along >= 0.0) & (along <= self.length)
 
 
 class InletRows:
-    """The lattice of an inlet's inflow particles: floor(L/l0) columns at (j + 1/2) l0
-    along the line, each with its speed (the profile) and the distance travelled since its
-    last row was made; row k of column j lies at s = travel_j - (k + 1/2) l0."""
+    """The lattice of an inlet's inflow particles: floor(L/l0) columns at start + (j + 1/2)
+    l0 along the line, each with its speed (the profile) and the distance travelled since
+    its last row was made; row k of column j lies at s = travel_j - (k + 1/2) l0.  The
+    columns are laid from the line's lower end (along gravity), as the fluid's lattice is
+    from its floor, so a line that is not a whole number of l0 leaves its remainder at the
+    top, by the free surface, not in a strip between the rows and the bed."""
 
     def __init__(self, inlet, l0, gravity):
         self.line = OpenLine(inlet)
         self.l0, self.rows = l0, int(inlet.rows)
         self.ncol = int(np.floor(self.line.length / l0 + 1e-6))
-        self.along = (np.arange(self.ncol) + 0.5) * l0
+        rest = self.line.length - self.ncol * l0
+        self.start = rest if rest > 1e-9 * l0 and _lower_end(self.line, gravity) == 1 else 0.0
+        self.along = self.start + (np.arange(self.ncol) + 0.5) * l0
         self.speed = column_speeds(inlet, self.along, self.line, gravity)
         self.ramp = float(inlet.ramp)
 
@@ -93,16 +98,28 @@ class InletRows:
         """Which of the points (N, 2) are this inlet's inflow particles (by position: on
         the columns, from a row behind the last to one l0 in front of the line)."""
         along, s = self.line.coords(x)
-        return (self.line.within(along, self.ncol * self.l0)
+        return (self.on_columns(along)
                 & (s > -(self.rows + 1) * self.l0) & (s < 1.5 * self.l0))
+
+    def on_columns(self, along):
+        """Points whose projection falls on the columns' span of the line."""
+        return (along >= self.start) & (along <= self.start + self.ncol * self.l0)
 
     def place(self, x, travel):
         """(column, row) of inflow points (N, 2) from their positions at ``travel``: row
         -1 has passed the line by l0/2 and becomes fluid."""
         along, s = self.line.coords(x)
-        col = np.clip(np.floor(along / self.l0).astype(np.int64), 0, self.ncol - 1)
+        col = np.clip(np.floor((along - self.start) / self.l0).astype(np.int64), 0, self.ncol - 1)
         row = np.rint((travel[col] - s) / self.l0 - 0.5).astype(np.int64)
         return col, row
+
+
+def _lower_end(line, gravity):
+    """0 if the line's first point is its lower end along gravity (or no end is lower),
+    1 if the second is."""
+    g = np.asarray(gravity, dtype=float)
+    up = -g / np.linalg.norm(g) if np.linalg.norm(g) > 0 else np.zeros(2)
+    return 0 if line.t @ up >= 0 else 1
 
 
 def column_speeds(inlet, along, line, gravity):
@@ -110,10 +127,7 @@ def column_speeds(inlet, along, line, gravity):
     the line's lower end (along gravity), scaled so that the columns' mean is the velocity."""
     if inlet.profile == "uniform":
         return np.full(len(along), inlet.velocity)
-    g = np.asarray(gravity, dtype=float)
-    up = -g / np.linalg.norm(g) if np.linalg.norm(g) > 0 else np.zeros(2)
-    # the lower end is the first point unless the line rises the other way
-    z = along if line.t @ up >= 0 else line.length - along
+    z = along if _lower_end(line, gravity) == 0 else line.length - along
     f = (z / line.length) ** inlet.exponent
     return inlet.velocity * f / f.mean()
 
@@ -132,7 +146,7 @@ def initial_particles(case, x, kind, wall):
     for i, inlet in enumerate(case.inlets):
         rows = InletRows(inlet, l0, case.physics.gravity)
         along, s = rows.line.coords(fluid)
-        on = rows.line.within(along, rows.ncol * l0)
+        on = rows.on_columns(along)
         if not (on & (s > 0) & (s < l0)).any():
             raise CaseError(f"inlets[{i}]: does not touch the fluid (no fluid particle within "
                             f"l0 in front of the line on its fluid_side, {inlet.fluid_side})")
