@@ -58,7 +58,8 @@ SETTINGS = {
         sections=("walls", "spillway"), spillway_l0=(0.005, 0.0025), spillway_end=5.0,
         timeout=14400),
     "impact": dict(
-        sections=("impact",), impact_l0=(0.008, 0.004, 0.002), impact_end=1.0, timeout=7200),
+        sections=("impact",), impact_l0=(0.008, 0.004, 0.002), impact_end=1.0,
+        impact_seeds=(None, 1, 2), timeout=7200),
 }
 
 # The lengths the issue asks for, where a preset was cut to fit its time budget.

@@ -1,7 +1,8 @@
 # The dam break of cases/dam_break.yaml (Koshizuka & Oka 1996, Martin & Moyce 1952: a water
-# column a = 0.146 m wide and 2a high in a tank 4a long) read where its water hits the far
-# wall (issue 16): four pressure sensors on the far wall's surface at 3, 15, 30 and 80 mm
-# above the floor, each reading the mean wall pressure over a 6 mm face (probes[*].face),
+# column a = 0.146 m wide and 2a high in a tank 4a long), with the step term's weight alpha
+# 0.1, read where its water hits the far wall (issue 16): four pressure sensors on the far
+# wall's surface at 3, 15, 30 and 80 mm above the floor, each reading the mean wall
+# pressure over a 6 mm face (probes[*].face),
 # and the load of the water on the far wall: its x force and its moment about the wall's
 # foot. probes.csv has a row every step, so no step's reading of the impact is lost.
 # The surge reaches the far wall at t = 0.26 s (0.257 s at 2 mm), runs up it and falls
@@ -14,6 +15,7 @@
 #   launch/run cases/dam_impact.yaml --set particles.l0=0.002 --out runs/dam_impact_2mm
 #   .venv/bin/python -m pmps plot runs/dam_impact                      # histories with noise
 #   .venv/bin/python -m benchmarks.impact runs/dam_impact runs/dam_impact_2mm
+#   (launch/bench --impact: 8, 4 and 2 mm on three lattices each, their means compared)
 name: dam_impact
 domain:
   lower: [-0.05, -0.05]
@@ -38,6 +40,9 @@ scheme:
   collision: true
   compressibility: 1.0e-6     # and its compressibility on short times
   compressibility_memory: 0.2
+  alpha: 0.1                 # a softer step term than the preset's 0.2: the wall's loads and
+                             # probes converge better and jump less; the floor under the
+                             # collapsing column gets noisier, so dam_break*.yaml keep 0.2
 time:
   end: 1.0
   dt_max: 1.0e-3

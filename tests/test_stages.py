@@ -117,3 +117,19 @@ def test_gamma_step_makes_the_pull_independent_of_the_step(comm):
     for dt, nominal in ((1e-3, 1e-3), (2.5e-4, 1e-3), (2.5e-4, 2.5e-4)):
         s.dt, s.dt_nominal = dt, nominal
         np.testing.assert_allclose(st.source(s), want, rtol=1e-12, atol=0)
+
+
+def test_the_compressibility_does_not_follow_a_step_shortened_to_land(comm):
+    """scheme.compressibility: kappa rho/dt^2 is the step the limits chose, as the pull,
+    so a step cut to land on an output time solves the same system for the same b (with
+    the step taken, the term outweighs the Laplacian on the large scales and the
+    pressure fell with the step: docs/schemes.md, "Steps that land")."""
+    st = stepper(comm, 2, preset="improved", compressibility=1e-6)
+    s = st.state
+    rhs = np.where(s.fluid_owned, 1.0e6, 0.0)
+    s.dt = s.dt_nominal
+    full, _ = st.pressure(s, rhs)
+    s.dt = 0.5 * s.dt_nominal
+    half, _ = st.pressure(s, rhs)
+    assert np.abs(full).max() > 0
+    np.testing.assert_allclose(half, full, rtol=1e-6, atol=1e-9 * np.abs(full).max())

@@ -1,10 +1,13 @@
 """The dam break's impact on the far wall (cases/dam_impact.yaml, issue 16) at each l0:
 per far-wall probe and wall load the step-to-step jump at impact over the peak, the peak
 and its time, the run-up plateau, the impulse; and how they change from one l0 to the
-next (pmps.analysis.impact_figures).
+next (pmps.analysis.impact_figures).  Each l0 runs on several lattices (unjittered and
+jittered by 1e-6 l0): a single sample's peak moves from lattice to lattice by as much as
+it does between l0, so convergence is judged on the lattices' mean, beside their range.
 
 Also a command of its own, on run directories made already:
     python -m benchmarks.impact RUN [RUN ...]      # coarse to fine
+    python -m benchmarks.impact R4,R4s1,R4s2 R2,R2s1,R2s2   # lattices of one l0 by commas
 """
 from __future__ import annotations
 
@@ -12,6 +15,7 @@ import math
 import os
 import sys
 
+import numpy as np
 import yaml
 
 from pmps.analysis import impact_figures, read_probes
@@ -24,14 +28,17 @@ IMPACT = os.path.join(CASES, "dam_impact.yaml")
 WINDOW = (0.25, 0.35)     # the impact: the surge reaches the far wall at 0.257-0.262 s
 PLATEAU = (0.40, 0.60)    # the run-up: water standing on the wall, slowly draining
 SMOOTH = 0.005            # the running mean of the smoothed peak and the noise [s]
+JITTER = 1e-6             # the lattices' jitter, in l0 (round-off-level perturbations)
 # the issue's targets: jump below 20 % of the peak; between the two finest l0 the peak
 # within 10 %, its time within 2 %, plateaus, loads and impulses within 10 %
 TARGETS = {"jump": 0.20, "peak": 0.10, "t_peak": 0.02, "plateau": 0.10, "impulse": 0.10}
+FIGURES = ("peak", "t_peak", "jump", "peak_smooth", "noise", "plateau", "impulse")
 
 
 def run_figures(run_dir):
-    """(l0, {column: (unit scale, unit, figures)}) of one run: its probes in rho g 2a, its
-    force monitors as written (N/m, N m/m)."""
+    """(l0, lattice, {column: (unit scale, unit, figures)}) of one run: its probes in
+    rho g 2a, its force monitors as written (N/m, N m/m); lattice: the jitter's seed, or
+    None for the unjittered lattice."""
     with open(os.path.join(run_dir, "case.yaml")) as fh:
         case = yaml.safe_load(fh)
     pr = read_probes(run_dir)
@@ -43,24 +50,62 @@ def run_figures(run_dir):
         if name in pr:
             out[name] = (scale, unit, impact_figures(pr["time"], pr[name], WINDOW, PLATEAU,
                                                      SMOOTH))
-    return case["particles"]["l0"], out
+    parts = case["particles"]
+    lattice = parts.get("seed") if parts.get("jitter") else None
+    return parts["l0"], lattice, out
 
 
-def tables(dirs):
-    """The report's two tables (Markdown) for run directories, coarse to fine."""
-    runs = [run_figures(d) for d in dirs]
+def ensemble(runs):
+    """The lattices' figures of one l0 combined: {column: (scale, unit, mean figures,
+    their range (max - min) over |mean|, the largest jump)} over the runs that have it."""
+    out = {}
+    for name in runs[0][2]:
+        figs = [r[2][name][2] for r in runs if name in r[2]]
+        scale, unit = runs[0][2][name][:2]
+        mean = {k: float(np.mean([g[k] for g in figs])) for k in FIGURES}
+        spread = {k: float(np.ptp([g[k] for g in figs]) / abs(mean[k])) if mean[k] else float("nan")
+                  for k in FIGURES}
+        out[name] = (scale, unit, mean, spread, max(g["jump"] for g in figs))
+    return out
+
+
+def _mark(v, k):
+    return "" if v <= TARGETS[k] else " ✗"
+
+
+def tables(groups):
+    """The report's tables (Markdown) for run directories: ``groups``, coarse to fine,
+    each the runs of one l0 (one per lattice)."""
+    groups = [[run_figures(d) for d in g] for g in groups]
     rows = []
-    for l0, figs in runs:
-        for name, (s, unit, g) in figs.items():
-            rows.append([mm(l0), name, unit, f(g["peak"] / s, ".3g"), f(g["t_peak"], ".4f"),
-                         f(g["jump"], ".2f") + ("" if g["jump"] < TARGETS["jump"] else " ✗"),
-                         f(g["peak_smooth"] / s, ".3g"), f(g["noise"] / s, ".3g"),
-                         f(g["plateau"] / s, ".3g"), f(g["impulse"] / s, ".4g")])
-    txt = [table(["l0 [mm]", "column", "unit", "peak", "t_peak [s]", "jump / peak",
+    for runs in groups:
+        for l0, lattice, figs in runs:
+            for name, (s, unit, g) in figs.items():
+                rows.append([mm(l0), "—" if lattice is None else str(lattice), name, unit,
+                             f(g["peak"] / s, ".3g"), f(g["t_peak"], ".4f"),
+                             f(g["jump"], ".2f") + _mark(g["jump"], "jump"),
+                             f(g["peak_smooth"] / s, ".3g"), f(g["noise"] / s, ".3g"),
+                             f(g["plateau"] / s, ".3g"), f(g["impulse"] / s, ".4g")])
+    txt = [table(["l0 [mm]", "lattice", "column", "unit", "peak", "t_peak [s]", "jump / peak",
                   f"peak of {SMOOTH * 1000:g} ms mean", "noise RMS", "plateau",
                   "impulse [unit × s]"], rows)]
+    means = [(runs[0][0], len(runs), ensemble(runs)) for runs in groups]
+    several = any(n > 1 for _, n, _ in means)
+    if several:
+        ens = []
+        for l0, n, figs in means:
+            for name, (s, unit, m, sp, jmax) in figs.items():
+                ens.append([mm(l0), str(n), name, f"{f(m['peak'] / s, '.3g')} ({sp['peak']:.0%})",
+                            f"{f(m['t_peak'], '.4f')} ({sp['t_peak']:.1%})",
+                            f"{f(m['jump'], '.2f')}{_mark(m['jump'], 'jump')} / "
+                            f"{f(jmax, '.2f')}{_mark(jmax, 'jump')}",
+                            f(m["plateau"] / s, ".3g"), f(m["impulse"] / s, ".4g")])
+        txt.append("Over the lattices of each l0: the mean (in brackets the range, max − "
+                   "min, over the mean), and for the jump the mean / the largest:\n")
+        txt.append(table(["l0 [mm]", "lattices", "column", "peak", "t_peak [s]",
+                          "jump / peak", "plateau", "impulse"], ens))
     conv = []
-    for (l0a, a), (l0b, b) in zip(runs, runs[1:]):
+    for (l0a, _, a), (l0b, _, b) in zip(means, means[1:]):
         for name in a:
             if name not in b:
                 continue
@@ -68,14 +113,16 @@ def tables(dirs):
 
             def rel(k, ga=ga, gb=gb):
                 v = abs(ga[k] - gb[k]) / abs(gb[k]) if gb[k] else float("nan")
-                return f(v, ".3f") + ("" if v <= TARGETS[k] else " ✗")
+                return f(v, ".3f") + _mark(v, k)
             conv.append([f"{mm(l0a)} → {mm(l0b)}", name, rel("peak"), rel("t_peak"),
                          rel("plateau"), rel("impulse")])
     if conv:
+        if several:
+            txt.append("From one l0 to the next, of the lattices' means:\n")
         txt.append(table(["l0 [mm]", "column", "|Δ peak| / peak", "|Δ t_peak| / t_peak",
                           "|Δ plateau| / plateau", "|Δ impulse| / impulse"], conv))
     orders = []
-    for (l0a, a), (l0b, b), (l0c, c) in zip(runs, runs[1:], runs[2:]):
+    for (l0a, _, a), (l0b, _, b), (l0c, _, c) in zip(means, means[1:], means[2:]):
         for name in a:
             if name in b and name in c:
                 g = [a[name][2], b[name][2], c[name][2]]
@@ -101,14 +148,26 @@ def richardson_order(f1, f2, f3, ratio):
 
 def sec_impact(b):
     S = b.S
-    runs = [b.run(f"impact_{tag(l0)}", IMPACT, [f"particles.l0={l0:g}",
-                                                f"time.end={S['impact_end']:g}"], timed=False)
-            for l0 in S["impact_l0"]]
-    done = [r.dir for r in runs if r.ok]
+    seeds = S.get("impact_seeds", (None,))
+    runs = {}
+    for l0 in S["impact_l0"]:
+        for seed in seeds:
+            sets = [f"particles.l0={l0:g}", f"time.end={S['impact_end']:g}"]
+            if seed is not None:
+                sets += [f"particles.jitter={JITTER:g}", f"particles.seed={seed}"]
+            name = f"impact_{tag(l0)}" + ("" if seed is None else f"_s{seed}")
+            runs.setdefault(l0, []).append(b.run(name, IMPACT, sets, timed=False))
+    done = [[r.dir for r in rs if r.ok] for rs in runs.values()]
+    done = [g for g in done if g]
+    lattices = ("the unjittered lattice" if seeds == (None,) else
+                f"{len(seeds)} lattices (" + ", ".join(
+                    "unjittered" if s is None else f"seed {s}" for s in seeds) +
+                f"; jitter {JITTER:g} l0)")
     txt = ["## Impact on the far wall\n",
            f"`cases/dam_impact.yaml` (the K&O dam break, far-wall probes with 6 mm faces at "
            f"3, 15, 30, 80 mm, the far wall's load and moment about its foot), 2 ranks, to "
-           f"{S['impact_end']:g} s, a probes.csv row every step. Impact window "
+           f"{S['impact_end']:g} s, a probes.csv row every step, each l0 on {lattices}. "
+           f"Impact window "
            f"{WINDOW[0]}-{WINDOW[1]} s: the peak (largest sample), its time, the largest "
            f"step-to-step change over the peak (target < {TARGETS['jump']:.0%}), the peak of "
            f"the {SMOOTH * 1000:g} ms running mean, the RMS about it, the integral over the "
@@ -117,16 +176,18 @@ def sec_impact(b):
            "(`pmps.analysis.impact_figures`).\n"]
     if done:
         txt += tables(done)
-    txt += [f"{r.name}: {r.status_line}\n" for r in runs if not r.ok]
-    txt.append(footnotes(runs))
+    all_runs = [r for rs in runs.values() for r in rs]
+    txt += [f"{r.name}: {r.status_line}\n" for r in all_runs if not r.ok]
+    txt.append(footnotes(all_runs))
     return "\n".join(txt)
 
 
 def main(argv):
-    """``python -m benchmarks.impact RUN [RUN ...]``: the tables, printed."""
+    """``python -m benchmarks.impact RUN [RUN ...]``: the tables, printed; runs of one l0
+    on several lattices joined by commas."""
     if not argv:
-        print("usage: python -m benchmarks.impact RUN [RUN ...]   (coarse to fine)",
-              file=sys.stderr)
+        print("usage: python -m benchmarks.impact RUN[,RUN...] [RUN[,RUN...] ...]   "
+              "(coarse to fine; the lattices of one l0 joined by commas)", file=sys.stderr)
         return 2
-    print("\n".join(tables(argv)))
+    print("\n".join(tables([a.split(",") for a in argv])))
     return 0

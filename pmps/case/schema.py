@@ -255,7 +255,9 @@ class Scheme:
                           "arrangement (plain where det C_i < gradient_min_det).")
     compressibility: float = key("float0+", 0.0, "Artificial compressibility kappa; adds "
                                  "kappa rho/dt^2 to the PPE diagonal (Khayyer & Gotoh 2009, "
-                                 "eq. 13, with c_s^2 = 1/(kappa rho)); 0 = off.", "1/Pa")
+                                 "eq. 13, with c_s^2 = 1/(kappa rho); dt the step the limits "
+                                 "chose, not one cut to land on an output time); 0 = off.",
+                                 "1/Pa")
     compressibility_memory: float | None = key("float+", None, "With compressibility: "
                                                "the term acts on P - P_slow, P_slow the "
                                                "particle's running mean of P over this "

@@ -52,7 +52,10 @@ class Pressure:
         it becomes a surface particle."""
         c = self.c
         surface = st.surface
-        diag_extra = np.full(st.n, self.compressibility * c.rho / st.dt ** 2)
+        # kappa rho / dt^2 with the step the limits chose, as the pull: a step shortened to
+        # land on an output time would otherwise lower the pressure with it (where the
+        # term outweighs the Laplacian, P - P_slow goes as the source times dt^2)
+        diag_extra = np.full(st.n, self.compressibility * c.rho / st.dt_nominal ** 2)
         unknown = self.number(st.in_ppe_owned)
         rows = unknown >= 0
         fixed = st.p_fixed     # Dirichlet values other than 0 (None: all 0)
