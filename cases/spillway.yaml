@@ -3,9 +3,9 @@
 # upstream face, weir height 0.20 m, 60-degree chute, zero bed slope.  Water starts level
 # at Hd over the crest and at rest; an inlet 0.5 m upstream feeds it at 0.1025 m/s (the
 # paper's figure, reached over a 0.15 s ramp; q = 0.0256 m^2/s over the inlet's 0.25 m,
-# consistent with the weir formula: pmps/data/usace_wes_crest_geometry_vertical_face.csv and the estimates in the
-# source's chatila_tabbara_2004_derived_estimates.csv put P near 0.20 m).  What spills
-# runs down the chute and leaves through the outlet at its end.
+# consistent with the weir formula: pmps/data/usace_wes_crest_geometry_vertical_face.csv
+# and the estimates in the source's chatila_tabbara_2004_derived_estimates.csv put P near
+# 0.20 m).  What spills runs down the chute and leaves through the outlet at its end.
 #
 #   launch/run cases/spillway.yaml                             # 2 ranks, l0 = 2.5 mm, ~8 min
 #   launch/run cases/spillway.yaml --set particles.l0=0.005    # a quick look, ~1 min

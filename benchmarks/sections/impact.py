@@ -70,7 +70,9 @@ def ensemble(runs):
 
 
 def _mark(v, k):
-    return "" if v <= TARGETS[k] else " ✗"
+    """' ✗' where v is off the target k: a jump must be below it, the rest within it."""
+    ok = v < TARGETS[k] if k == "jump" else v <= TARGETS[k]
+    return "" if ok else " ✗"
 
 
 def tables(groups):

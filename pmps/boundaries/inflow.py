@@ -83,8 +83,8 @@ class Inlet:
 
     def remove(self, parts, t):
         """Fluid that went back behind the line anywhere along it (collective): among the
-        inflow rows, or past the end of the last column, where a line that is not a whole
-        number of l0 leaves a strip under the rows (the spillway's 0.8 mm at the bed)."""
+        inflow rows, or in the remainder of a line that is not a whole number of l0 long
+        (at its top end: InletRows lays the columns from the lower one)."""
         along, s = self.rows.line.coords(parts.x)
         inside = ((parts.x >= self.lower) & (parts.x <= self.upper)).all(axis=1)
         back = parts.fluid & inside & self.rows.line.within(along) & (s < 0.0)
