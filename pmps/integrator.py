@@ -18,6 +18,7 @@ from .neighbours import cell_order
 from .parallel import GlobalIds
 from .particles import Particles
 from .stages.collision import Collision
+from .stages.gradients import SurfaceNormal
 from .stages.prediction import Prediction
 from .stages.pressure import Pressure
 from .stages.setup import Constants, Setup, build
@@ -77,6 +78,7 @@ class Stepper:
         self.source = build("source", setup)
         self.pressure = Pressure(setup)
         self.gradient = build("gradient", setup)
+        self.surface_normal = SurfaceNormal.build(setup)
         self.regularisation = build("regularisation", setup)
         self.boundaries = boundaries.build(setup, boundaries_extra)
         self.clamp = s.clamp_negative
@@ -180,7 +182,10 @@ class Stepper:
             self.boundaries.after_solve(st)            # wall pressure
             if self.clamp:
                 np.maximum(st.p, 0.0, out=st.p)
-            du = -st.dt / self.c.rho * self.gradient(st)   # eq. 10
+            grad = self.gradient(st)
+            if self.surface_normal is not None:
+                grad = self.surface_normal(st, grad)
+            du = -st.dt / self.c.rho * grad            # eq. 10
             u_new, x_new = u + du, x + st.dt * du      # eqs. 22-23
             if self.regularisation is not None:
                 x_new += self.regularisation(st, u_new)

@@ -242,6 +242,17 @@ def concentration_gradient(x, indptr, indices, nrows, use, re, kernel, n0, rows)
                                rows, np.zeros(len(x)))
 
 
+def normal_part(g, direction, rows):
+    """g with the rows ``rows`` replaced by their component along the unit vector of
+    ``direction`` (rows whose direction is zero keep g): (g.n) n, n = direction/|direction|."""
+    out = g.copy()
+    size = np.sqrt((direction ** 2).sum(axis=1))
+    ok = rows & (size > 0.0)
+    n = direction[ok] / size[ok, None]
+    out[ok] = (g[ok] * n).sum(axis=1)[:, None] * n
+    return out
+
+
 @numba.njit(cache=True)
 def local_minimum(x, p, indptr, indices, nrows, use, re):
     """P_hat_i: the minimum of P over i and its neighbours j (use[j]) within re."""

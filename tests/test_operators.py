@@ -661,3 +661,14 @@ def test_shepard_average_matches_twin(x2, kernel):
             sw, swf = sw + w0, swf + w0 * f[i]
         want = swf / sw if sw > 0 else f[i]
         assert out[i] == pytest.approx(want, rel=1e-12, abs=1e-14)
+
+
+def test_normal_part_keeps_the_component_along_the_direction_by_hand():
+    g = np.array([[1.0, 1.0], [3.0, -2.0], [1.0, 2.0], [0.5, 0.5]])
+    direction = np.array([[0.0, 2.0], [1.0, 1.0], [0.0, 0.0], [1.0, 0.0]])
+    rows = np.array([True, True, True, False])
+    out = operators.normal_part(g, direction, rows)
+    # (0, 1); (g.n) n with n = (1, 1)/sqrt 2: (0.5, 0.5); a zero direction and a row not
+    # asked for keep g
+    assert np.allclose(out, [[0.0, 1.0], [0.5, 0.5], [1.0, 2.0], [0.5, 0.5]])
+    assert np.array_equal(g[0], [1.0, 1.0])       # g itself untouched

@@ -133,3 +133,28 @@ def test_the_compressibility_does_not_follow_a_step_shortened_to_land(comm):
     half, _ = st.pressure(s, rhs)
     assert np.abs(full).max() > 0
     np.testing.assert_allclose(half, full, rtol=1e-6, atol=1e-9 * np.abs(full).max())
+
+
+def test_surface_gradient_normal_keeps_only_the_normal_part_on_free_surface_rows(comm):
+    """scheme.surface_gradient normal: a stage only when chosen; on the free-surface fluid
+    rows the gradient is parallel to the concentration gradient with the same normal
+    component as the full one, elsewhere unchanged."""
+    from pmps import operators as ops
+    from pmps.stages.gradients import SurfaceNormal
+    assert stepper(comm, 0, preset="improved").surface_normal is None
+    s = stepper(comm, 3, preset="improved", surface_gradient="normal")
+    assert s.surface_normal is not None
+    st, c = s.state, s.c
+    full = s.gradient(st)
+    out = SurfaceNormal.build(type("Setup", (), {"scheme": s.case.scheme, "c": c}))(st, full)
+    rows = st.fluid_owned & st.surface
+    assert rows.sum() >= 10
+    assert np.array_equal(out[~rows], full[~rows])
+    n = ops.concentration_gradient(st.x, st.near.ptr, st.near.idx, st.n, st.in_ppe, c.re_n,
+                                   c.kernel, c.n0, rows)[rows]
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    cross = out[rows, 0] * n[:, 1] - out[rows, 1] * n[:, 0]
+    assert np.abs(cross).max() <= 1e-9 * np.abs(full[rows]).max()
+    assert np.allclose((out[rows] * n).sum(1), (full[rows] * n).sum(1))
+    # the full gradient does have a tangential part there (near the walls' corners)
+    assert np.abs(full[rows, 0] * n[:, 1] - full[rows, 1] * n[:, 0]).max() > 1e-3 * np.abs(full[rows]).max()

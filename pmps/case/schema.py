@@ -290,6 +290,15 @@ class Scheme:
                                   "uncorrected form is used, so with 0.85 the truncated rows "
                                   "under the free surface keep eq. 4 (and so does a singular "
                                   "C_i, det below 1e-9, whatever this is).")
+    surface_gradient: str = key(choice("full", "normal"), "full", "The pressure gradient of "
+                                "the free-surface fluid particles: full, as the gradient key "
+                                "computes it; normal, only its component along the surface "
+                                "normal, the unit vector of the concentration gradient over "
+                                "re_n (P = 0 along a free surface, so its gradient there is "
+                                "normal to it): the surface row's central repulsion no longer "
+                                "buckles it sideways, and a still tank moves less "
+                                "(docs/validation.md, \"Still tank\"); it raises the dam "
+                                "break's residual height error.")
     regularisation: str = key(Stage("regularisation"), None, "Particle regularisation, a "
                               "change of position after the correction.")
     xsph_epsilon: float = key("float0+", 0.05, "epsilon of the xsph regularisation.")

@@ -97,3 +97,26 @@ class Balanced(_Gradient):
         return ops.gradient_balanced(st.x, p, pmin, lam, near.ptr, near.idx, st.wide.ptr,
                                      st.wide.idx, st.n, st.in_ppe, c.re_n, c.re_lap, c.kernel,
                                      c.n0, st.fluid_owned, s.gradient_stabiliser)
+
+
+class SurfaceNormal:
+    """scheme.surface_gradient normal: the free-surface fluid rows keep only the normal
+    component of their pressure gradient, the normal being the unit vector of the
+    concentration gradient over re_n (walls included).  On a free surface P = 0, so its
+    gradient there has no tangential part; the central repulsion eq. 4 puts on a surface
+    particle resting on the row below would otherwise push it sideways (docs/validation.md,
+    "Still tank")."""
+
+    @classmethod
+    def build(cls, setup):
+        return cls(setup) if setup.scheme.surface_gradient == "normal" else None
+
+    def __init__(self, setup):
+        self.c = setup.c
+
+    def __call__(self, st, g):
+        c = self.c
+        rows = st.fluid_owned & st.surface
+        normal = ops.concentration_gradient(st.x, st.near.ptr, st.near.idx, st.n, st.in_ppe,
+                                            c.re_n, c.kernel, c.n0, rows)
+        return ops.normal_part(g, normal, rows)
