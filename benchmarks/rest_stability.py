@@ -2,8 +2,8 @@
 the linear stability of water at rest under the scheme's step (docs/validation.md, "Still
 tank"), on one rank.
 
-The water first settles for ``--settle`` steps with its velocity damped by 0.9 after each
-(to the scheme's own rest state).  Then the step map (x, u) -> (x', u') of the fluid
+The water first settles for ``--settle`` steps (Stepper.settle, as time.settle: the velocity
+damped after each) into the scheme's own rest state.  Then the step map (x, u) -> (x', u') of the fluid
 particles, at the fixed step dt_max, is differentiated by central differences, one column
 per coordinate, the PPE solved by LU so that the columns are exact to round-off.  An
 eigenvalue lambda of the map is a mode that grows (|lambda| > 1) or decays by |lambda| a
@@ -104,14 +104,11 @@ def main(argv=None):
     sets = ["time.courant=1000", "parallel.rebalance_every=0",
             "solver.options.ksp_type=preonly", "solver.options.pc_type=lu"] + a.set
     case = load(a.case, sets)
-    if MPI.COMM_WORLD.size != 1:
-        raise SystemExit("rest_stability runs on one rank")
     dist = Distributor(MPI.COMM_WORLD, axis=case.parallel.axis)
+    if dist.size != 1:
+        raise SystemExit("rest_stability runs on one rank")
     s = Stepper(case, dist, initial_particles(case, dist))
-    for _ in range(a.settle):
-        s.step()
-        s.parts.u[s.parts.fluid] *= 0.9
-    s.parts.u[s.parts.fluid] = 0.0
+    s.settle(a.settle)
     dt = case.time.dt_max
     step = StepMap(s, dt)
     x0 = s.parts.x[step.fluid].copy()

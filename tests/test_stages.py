@@ -140,13 +140,12 @@ def test_surface_gradient_normal_keeps_only_the_normal_part_on_free_surface_rows
     rows the gradient is parallel to the concentration gradient with the same normal
     component as the full one, elsewhere unchanged."""
     from pmps import operators as ops
-    from pmps.stages.gradients import SurfaceNormal
     assert stepper(comm, 0, preset="improved").surface_normal is None
     s = stepper(comm, 3, preset="improved", surface_gradient="normal")
     assert s.surface_normal is not None
     st, c = s.state, s.c
     full = s.gradient(st)
-    out = SurfaceNormal.build(type("Setup", (), {"scheme": s.case.scheme, "c": c}))(st, full)
+    out = s.surface_normal(st, full)
     rows = st.fluid_owned & st.surface
     assert rows.sum() >= 10
     assert np.array_equal(out[~rows], full[~rows])
