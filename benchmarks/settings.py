@@ -8,6 +8,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PY = sys.executable
 CASES = os.path.join(ROOT, "cases")
 HYDRO = os.path.join(CASES, "hydrostatic.yaml")
+# the tank as the benchmark tables measure it: the improved scheme from t = 0 (the case file
+# itself ships the still_water preset and 2000 settling steps)
+HYDRO_SETS = ["scheme.preset=improved", "time.settle=0"]
 DAM = os.path.join(CASES, "dam_break.yaml")
 DAM_FINE = os.path.join(CASES, "dam_break_fine.yaml")
 PRESETS = ("improved", "original")

@@ -4,6 +4,7 @@
 #   launch/run cases/hydrostatic.yaml                  # 2 ranks, 2 s of physical time
 #   launch/run -n 1 cases/hydrostatic.yaml --set particles.l0=0.005
 #
+#   launch/run cases/hydrostatic.yaml --set time.end=10              # settles: RMS speed ~1 mm/s
 #   launch/run cases/hydrostatic.yaml --set scheme.preset=original   # Koshizuka & Oka 1996
 name: hydrostatic
 domain:
@@ -24,18 +25,22 @@ physics:
   viscosity: 1.0e-6
   gravity: [0.0, -9.81]
 scheme:
-  # The paper's improved scheme: one wall layer, step+relax source, two-radius surface
-  # rule, Wendland kernel, corrected gradient, near-surface wall rule, shifting, re_lap 3.1,
-  # hydrostatic rows at the concave corners
-  # (its figures here: docs/validation.md).  For the original Koshizuka-Oka scheme with
-  # its safeguards run with --set scheme.preset=original.
+  # The improved scheme for water that comes to rest: the paper's scheme (one wall layer,
+  # step+relax source, two-radius surface rule, Wendland kernel, corrected gradient,
+  # hydrostatic rows at the concave corners) without shifting, the free-surface rows'
+  # dP/dn fitted along their normal with the surface half a spacing above them, and an
+  # artificial viscosity at the particle scale: over 10 s the water settles (its figures:
+  # docs/validation.md).  --set scheme.preset=improved gives the paper's scheme with
+  # shifting, the dam break's; for the original Koshizuka-Oka scheme with its safeguards
+  # run with --set scheme.preset=original.
   # Any scheme key given here overrides the preset (python -m pmps keys lists them).
-  preset: improved
+  preset: still_water
   # the pull of the 1 ms step at every step: still water stays still when dt_max is
   # lowered (docs/schemes.md, "The pull and the time step")
   gamma_step: 1.0e-3
 time:
   end: 2.0
+  settle: 2000           # damped steps at rest before t = 0 (2 s at dt_max)
   courant: 0.2
   dt_max: 1.0e-3
 output:

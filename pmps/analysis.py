@@ -93,6 +93,36 @@ def fluid_motion(run_dir, l0, rho=1000.0, cell=None):
     return {k: np.asarray(v, dtype=float) for k, v in out.items()}
 
 
+def speed_map(run_dir, cell, t_from=0.0, lower=None):
+    """Where the fluid moves: the RMS speed [m/s] of the fluid particles in each square
+    (cubic) cell of side ``cell`` [m], over every frame at t >= ``t_from``.  The cells are
+    counted from ``lower`` (default: the lowest fluid coordinate of those frames).
+    Returns a dict: ``lower`` (d,), ``cell``, ``rms`` (one axis per dimension, x first;
+    nan where no fluid particle came) and ``samples`` (particle-frames per cell)."""
+    frames = [f for f in read_frames(os.path.join(run_dir, "state.h5")) if f["time"] >= t_from]
+    if not frames:
+        raise ValueError(f"{run_dir}: no frame at t >= {t_from}")
+    xs, us = [], []
+    for f in frames:
+        fl = is_fluid(f["kind"])
+        xs.append(f["position"][fl])
+        us.append(f["velocity"][fl])
+    x, u = np.concatenate(xs), np.concatenate(us)
+    low = x.min(axis=0) if lower is None else np.asarray(lower, dtype=float)
+    k = np.floor((x - low) / cell).astype(np.int64)
+    keep = (k >= 0).all(axis=1)
+    k, s2 = k[keep], (u[keep] ** 2).sum(axis=1)
+    shape = tuple(k.max(axis=0) + 1) if len(k) else (0,) * x.shape[1]
+    flat = np.ravel_multi_index(k.T, shape)
+    size = int(np.prod(shape))
+    samples = np.bincount(flat, minlength=size)
+    total = np.bincount(flat, s2, minlength=size)
+    with np.errstate(invalid="ignore"):
+        rms = np.sqrt(total / samples)
+    return {"lower": low, "cell": float(cell), "rms": rms.reshape(shape),
+            "samples": samples.reshape(shape)}
+
+
 def monitor_reference_error(run_dir, case_dict, name, z_max=None, g=9.81):
     """RMS error of a monitor against the reference data its case names (dimensionless).
 

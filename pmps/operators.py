@@ -254,6 +254,41 @@ def normal_part(g, direction, rows):
 
 
 @numba.njit(cache=True)
+def normal_derivative(x, p, indptr, indices, nrows, use, re, kernel, normal, rows):
+    """dP/dn along the unit vectors ``normal`` (N, d) by least squares over the neighbours
+    j (use[j]) within re, for rows with rows[i]:
+
+        sum_j w_ij (P_j - P_i) (r_ij.n)/|r_ij|^2 / sum_j w_ij (r_ij.n)^2/|r_ij|^2,
+
+    exact for a field that varies along n alone (a flat free surface, P = 0 along it) however
+    the neighbourhood is cut (a free-surface particle has only the half below); 0 where no
+    neighbour lies off the plane normal to n."""
+    dim = x.shape[1]
+    out = np.zeros(nrows)
+    for i in range(nrows):
+        if not rows[i]:
+            continue
+        num = 0.0
+        den = 0.0
+        for q in range(indptr[i], indptr[i + 1]):
+            j = indices[q]
+            if not use[j]:
+                continue
+            r2 = dist2(x, i, j)
+            w = weight(np.sqrt(r2), re, kernel)
+            if w == 0.0 or r2 == 0.0:
+                continue
+            rn = 0.0
+            for a in range(dim):
+                rn += (x[j, a] - x[i, a]) * normal[i, a]
+            num += w * (p[j] - p[i]) * rn / r2
+            den += w * rn * rn / r2
+        if den > 0.0:
+            out[i] = num / den
+    return out
+
+
+@numba.njit(cache=True)
 def local_minimum(x, p, indptr, indices, nrows, use, re):
     """P_hat_i: the minimum of P over i and its neighbours j (use[j]) within re."""
     out = np.empty(nrows)

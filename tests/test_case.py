@@ -354,13 +354,18 @@ def test_defaults_are_filled():
     assert from_dict(raw).scheme.re_lap == 4.0 and from_dict(raw).time.courant == 0.4
     raw["scheme"] = {"preset": "original", "re_lap": 3.5}
     assert from_dict(raw).scheme.re_lap == 3.5                        # the file wins
+    still = {p: from_dict(dict(raw, scheme={"preset": p})).scheme
+             for p in ("improved", "still_water")}
+    assert [(v.regularisation, v.surface_gradient, v.surface_depth, v.artificial_viscosity)
+            for v in still.values()] == [("shifting", "full", 0.0, 0.0),
+                                         ("none", "normal_fit", 0.5, 0.3)]
     assert case.scheme.collision_distance == 0.5 and case.scheme.restitution == 0.2
     assert case.output.progress == 0 and case.output.interval == 0.05   # given: kept
     assert case.output.probe_interval == 0.0
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "cases").glob("*.yaml")), ids=lambda p: p.name)
-@pytest.mark.parametrize("preset", ["improved", "original"])
+@pytest.mark.parametrize("preset", ["improved", "still_water", "original"])
 def test_to_dict_is_a_case_file_of_the_same_case(path, preset):
     """What a run writes to case.yaml (Case.to_dict, through YAML) validates and gives the
     same case back: a run directory's case.yaml runs as it is.  Before, it held the

@@ -30,3 +30,24 @@ def test_fluid_motion_by_hand(monkeypatch):
     assert m["coherent"][1] == pytest.approx(np.sqrt(0.02 / 4))     # the left cell's
     assert m["kinetic_energy"][0] == 0 and m["jitter"][0] == 0
     assert "jitter" not in analysis.fluid_motion("run", l0=0.01)
+
+
+def test_speed_map_by_hand(monkeypatch):
+    # cells of 0.1 m from (0, 0): two particles in cell (0, 0), one in (1, 0), one in
+    # (1, 1); frame t = 0 is left out by t_from, the wall particle is ignored
+    x = [[0.05, 0.05], [0.06, 0.02], [0.15, 0.05], [0.12, 0.18], [0.0, 0.0]]
+    u = [[0.3, 0.0], [0.0, 0.4], [0.0, 0.2], [0.1, 0.0], [5.0, 5.0]]
+    kind = [FLUID] * 4 + [WALL]
+    frames = [frame(0.0, x, np.full((5, 2), 9.0), kind), frame(1.0, x, u, kind),
+              frame(2.0, x, np.zeros((5, 2)), kind)]
+    monkeypatch.setattr(analysis, "read_frames", lambda path: frames)
+    m = analysis.speed_map("run", cell=0.1, t_from=0.5, lower=[0.0, 0.0])
+    assert m["rms"].shape == (2, 2) and m["samples"].tolist() == [[4, 0], [2, 2]]
+    assert m["rms"][0, 0] == pytest.approx(np.sqrt((0.09 + 0.16) / 4))
+    assert m["rms"][1, 0] == pytest.approx(np.sqrt(0.04 / 2))
+    assert m["rms"][1, 1] == pytest.approx(np.sqrt(0.01 / 2))
+    assert np.isnan(m["rms"][0, 1])
+    # default origin: the lowest fluid coordinate (0.05, 0.02)
+    assert analysis.speed_map("run", cell=0.1, t_from=0.5)["lower"].tolist() == [0.05, 0.02]
+    with pytest.raises(ValueError, match="no frame"):
+        analysis.speed_map("run", cell=0.1, t_from=5.0)

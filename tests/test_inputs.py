@@ -27,7 +27,7 @@ def test_a_restart_refuses_a_moved_probe_and_touches_nothing(tmp_path):
     """README: a restart whose probes changed is refused.  Before, --set
     probes.0.position=[0.5,0.0] exited 0 and column A changed meaning mid-file."""
     out = tmp_path / "run"
-    short = ("--set", "output.interval=0.005", "--quiet")
+    short = ("--set", "output.interval=0.005", "--set", "time.settle=0", "--quiet")
     assert pmps_cli(HYDROSTATIC, "--out", out, "--set", "time.end=0.01", *short).returncode == 0
     before = {f: (out / f).read_bytes() for f in ("probes.csv", "state.h5", "summary.json",
                                                   "case.yaml")}
@@ -128,7 +128,8 @@ def _peak_rss(l0, tmp_path):
     from conftest import venv_python
     r = subprocess.run([venv_python(), "-c", code, str(HYDROSTATIC), "--out",
                         str(tmp_path / f"r{l0}"), "--set", f"particles.l0={l0}", "--set",
-                        "time.end=0.003", "--set", "output.interval=1", "--quiet"],
+                        "time.end=0.003", "--set", "output.interval=1", "--set",
+                        "time.settle=0", "--quiet"],
                        capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode == 0, r.stderr
     return 1024 * int(r.stdout.split("maxrss")[-1])

@@ -672,3 +672,50 @@ def test_normal_part_keeps_the_component_along_the_direction_by_hand():
     # asked for keep g
     assert np.allclose(out, [[0.0, 1.0], [0.5, 0.5], [1.0, 2.0], [0.5, 0.5]])
     assert np.array_equal(g[0], [1.0, 1.0])       # g itself untouched
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_normal_derivative_matches_twin(x2, kernel):
+    rng = np.random.default_rng(13)
+    n = len(x2)
+    p = rng.uniform(-1.0, 1.0, n)
+    use = rng.random(n) > 0.2
+    rows = rng.random(n) > 0.3
+    normal = rng.normal(size=(n, 2))
+    normal /= np.linalg.norm(normal, axis=1)[:, None]
+    ptr, idx = nlist(x2, n, RE_LAP)
+    out = operators.normal_derivative(x2, p, ptr, idx, n, use, RE_N, kernel, normal, rows)
+    rij, r = pair_vectors(x2)
+    for i in range(n):
+        if not rows[i]:
+            assert out[i] == 0.0
+            continue
+        nb = use & (r[i] < RE_N) & (r[i] > 0)
+        w = w_np(r[i], RE_N, kernel) * nb
+        rn = rij[i] @ normal[i]
+        r2 = np.where(nb, r[i] ** 2, 1.0)
+        den = (w * rn ** 2 / r2).sum()
+        want = (w * (p - p[i]) * rn / r2).sum() / den if den > 0 else 0.0
+        assert out[i] == pytest.approx(want, rel=1e-10, abs=1e-12)
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_normal_derivative_is_exact_under_a_flat_surface(kernel):
+    # the half lattice y <= 0 under a free surface at y = 0 and the hydrostatic field
+    # P = 9810 (-y), which varies along the normal alone: exact on the top row and the row
+    # under it; eq. 4 over the top row's half neighbourhood gets half of it
+    full, centre = perfect_lattice(2, 5, (0.0, 0.0))
+    n0 = operators.number_density(full, *nlist(full, len(full), RE_LAP), len(full), RE_N,
+                                  kernel)[centre]
+    x = full[full[:, 1] <= 1e-12]
+    n = len(x)
+    p = 9810.0 * -x[:, 1]
+    normal = np.tile([0.0, -1.0], (n, 1))            # into the water
+    rows = (np.abs(x[:, 0]) < 2.5 * L0) & (x[:, 1] > -1.5 * L0)
+    ptr, idx = nlist(x, n, RE_LAP)
+    use = np.ones(n, np.bool_)
+    out = operators.normal_derivative(x, p, ptr, idx, n, use, RE_N, kernel, normal, rows)
+    np.testing.assert_allclose(out[rows], 9810.0, rtol=1e-12)
+    top = rows & (x[:, 1] > -0.5 * L0)
+    eq4 = operators.gradient_original(x, p, ptr, idx, n, use, RE_N, kernel, n0, top)
+    np.testing.assert_allclose(eq4[top, 1], -0.5 * 9810.0, rtol=1e-9)   # half, pointing up

@@ -16,7 +16,9 @@ import pytest
 from helpers import ROOT, pmps_cli as _pmps
 
 TANK = ROOT / "cases" / "hydrostatic.yaml"
-SHORT = ("--set", "time.end=0.02", "--set", "output.interval=0.01", "--quiet")
+# the tank case settles for 2000 steps before t = 0; these runs need none of it
+SHORT = ("--set", "time.end=0.02", "--set", "output.interval=0.01", "--set", "time.settle=0",
+         "--quiet")
 
 
 def _lines(text):
@@ -61,7 +63,8 @@ def test_a_directory_holding_a_run_is_refused_unless_restart_or_force(tmp_path):
     assert {f: (out / f).read_bytes() for f in _listing(out)} == before   # untouched
     _one_line(_pmps(TANK, "--out", out, "--restart", "--force", *SHORT), 2, "give one of them")
     # --force replaces the run: the old run's files (its plots too) go first
-    r = _pmps(TANK, "--out", out, "--force", "--set", "time.end=0.01", "--quiet")
+    r = _pmps(TANK, "--out", out, "--force", "--set", "time.end=0.01", "--set", "time.settle=0",
+              "--quiet")
     assert r.returncode == 0, r.stderr
     assert _listing(out) == ["case.yaml", "notes.txt", "probes.csv", "state.h5",
                              "state.xdmf", "summary.json"]
@@ -169,8 +172,8 @@ def test_a_read_only_file_system_is_one_line(small_fs):
 def test_a_full_disk_is_one_line_and_leaves_no_empty_summary(small_fs):
     """The still tank's frames are about 150 kB each: the disk fills after a few."""
     out = small_fs / "run"
-    r = _pmps(TANK, "--out", out, "--set", "time.end=0.2", "--set", "output.interval=0.01",
-              "--quiet")
+    r = _pmps(TANK, "--out", out, "--set", "time.end=0.2", "--set", "time.settle=0",
+              "--set", "output.interval=0.01", "--quiet")
     assert r.returncode == 1
     lines = _lines(r.stderr)
     assert len(lines) == 1 and "No space left on device" in lines[0], r.stderr
@@ -253,8 +256,9 @@ def test_a_disk_that_fills_inside_hdf5_is_one_line_too(small_fs, tmp_path):
                       "from pmps.__main__ import main\nsys.exit(main(sys.argv[1:]))\n")
     from conftest import venv_python
     out = small_fs / "run"
-    r = subprocess.run([venv_python(), driver, TANK, "--out", out, "--set", "time.end=0.2",
-                        "--set", "output.interval=0.01", "--quiet"], cwd=ROOT,
+    r = subprocess.run([venv_python(), driver, TANK, "--out", out, "--set", "time.settle=0",
+                        "--set", "time.end=0.2", "--set", "output.interval=0.01", "--quiet"],
+                       cwd=ROOT,
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 1
     lines = _lines(r.stderr)

@@ -135,20 +135,28 @@ def test_the_compressibility_does_not_follow_a_step_shortened_to_land(comm):
     np.testing.assert_allclose(half, full, rtol=1e-6, atol=1e-9 * np.abs(full).max())
 
 
+def _surface_gradients(comm, variant):
+    """Three steps of the small tank with surface_gradient ``variant``: the state, the
+    constants, the gradient key's gradient, the variant's and the free-surface fluid rows
+    (at least 10; every other row unchanged)."""
+    s = stepper(comm, 3, preset="improved", surface_gradient=variant)
+    assert s.surface_normal is not None
+    st = s.state
+    full = s.gradient(st)
+    out = s.surface_normal(st, full)
+    rows = st.fluid_owned & st.surface
+    assert rows.sum() >= 10
+    assert np.array_equal(out[~rows], full[~rows])
+    return st, s.c, full, out, rows
+
+
 def test_surface_gradient_normal_keeps_only_the_normal_part_on_free_surface_rows(comm):
     """scheme.surface_gradient normal: a stage only when chosen; on the free-surface fluid
     rows the gradient is parallel to the concentration gradient with the same normal
     component as the full one, elsewhere unchanged."""
     from pmps import operators as ops
     assert stepper(comm, 0, preset="improved").surface_normal is None
-    s = stepper(comm, 3, preset="improved", surface_gradient="normal")
-    assert s.surface_normal is not None
-    st, c = s.state, s.c
-    full = s.gradient(st)
-    out = s.surface_normal(st, full)
-    rows = st.fluid_owned & st.surface
-    assert rows.sum() >= 10
-    assert np.array_equal(out[~rows], full[~rows])
+    st, c, full, out, rows = _surface_gradients(comm, "normal")
     n = ops.concentration_gradient(st.x, st.near.ptr, st.near.idx, st.n, st.in_ppe, c.re_n,
                                    c.kernel, c.n0, rows)[rows]
     n /= np.linalg.norm(n, axis=1)[:, None]
@@ -157,3 +165,61 @@ def test_surface_gradient_normal_keeps_only_the_normal_part_on_free_surface_rows
     assert np.allclose((out[rows] * n).sum(1), (full[rows] * n).sum(1))
     # the full gradient does have a tangential part there (near the walls' corners)
     assert np.abs(full[rows, 0] * n[:, 1] - full[rows, 1] * n[:, 0]).max() > 1e-3 * np.abs(full[rows]).max()
+
+
+def test_surface_gradient_normal_fit_takes_dp_dn_along_the_normal(comm):
+    """scheme.surface_gradient normal_fit: on the free-surface fluid rows the gradient is
+    the unit normal times the least-squares dP/dn along it; elsewhere the gradient key's;
+    under the flat middle of the surface that is about twice eq. 4's normal component
+    (eq. 4 sees only the half neighbourhood below)."""
+    from pmps import operators as ops
+    from pmps.stages.surface import unit_normals
+    st, c, full, out, rows = _surface_gradients(comm, "normal_fit")
+    n, ok = unit_normals(st, c, rows)     # the test above checks them against the gradient of C
+    assert np.array_equal(ok, rows)
+    (p,) = st.exchange(st.p)
+    dn = ops.normal_derivative(st.x, p, st.near.ptr, st.near.idx, st.n, st.in_ppe, c.re_n,
+                               c.kernel, n, rows)
+    np.testing.assert_allclose(out[rows], dn[rows, None] * n[rows], rtol=1e-12, atol=1e-9)
+    middle = rows & (np.abs(st.x[:st.n, 0] - 0.1) < 0.05)
+    ratio = (out[middle] * n[middle]).sum(1) / (full[middle] * n[middle]).sum(1)
+    assert middle.sum() >= 5 and np.all((ratio > 1.5) & (ratio < 2.5)), ratio
+
+
+def test_surface_depth_sets_the_free_surface_rows_pressure(comm):
+    """scheme.surface_depth: after the solve each free-surface fluid row holds depth times
+    its dP/dn from the pressure of the step before (positive under a still surface), and
+    the rows under it are higher than with P = 0 on the surface; 0 keeps P = 0."""
+    from pmps.stages.surface import normal_derivatives
+    zero = stepper(comm, 3, preset="improved")
+    st0 = zero.state
+    assert np.all(st0.p[st0.fluid_owned & st0.surface] == 0.0)
+    s = stepper(comm, 2, preset="improved", surface_depth=0.5)
+    before = s.parts.p.copy()
+    s.step()
+    st, c = s.state, s.c
+    rows = st.fluid_owned & st.surface
+    assert rows.sum() >= 10
+    # the step's own estimate, from the pressure it started with, at the moved positions
+    saved = st.parts.p
+    st.parts.p = before
+    (p_old,) = st.exchange(before)
+    dn, _, _ = normal_derivatives(st, c, p_old, rows)
+    st.parts.p = saved
+    want = 0.5 * c.l0 * np.maximum(dn, 0.0)
+    np.testing.assert_allclose(st.p[rows], want[rows], rtol=1e-9, atol=1e-9)
+    assert np.median(st.p[rows]) > 0.2 * 1000 * 9.81 * c.l0
+
+
+def test_artificial_viscosity_adds_c_l0_sqrt_g_l0(comm):
+    """scheme.artificial_viscosity c: nu = physics.viscosity + c l0 sqrt(|g| l0), and the
+    viscous term is built for it even where physics.viscosity is 0."""
+    l0 = 0.01
+    assert stepper(comm, 0, preset="improved").c.nu == 1.0e-6
+    s = stepper(comm, 0, preset="improved", artificial_viscosity=0.3)
+    assert s.c.nu == pytest.approx(1.0e-6 + 0.3 * l0 * np.sqrt(9.81 * l0), rel=1e-12)
+    case = from_dict(dict(small_tank(preset="improved", artificial_viscosity=0.3),
+                          physics={"viscosity": 0.0}))
+    dist = Distributor(comm, axis=case.parallel.axis)
+    st = Stepper(case, dist, initial_particles(case, dist))
+    assert st.prediction.viscous and st.c.nu == pytest.approx(0.3 * l0 * np.sqrt(9.81 * l0))

@@ -5,7 +5,7 @@ from ..driver import sh
 from ..fmt import f, mm, table, tag
 from ..plots import plot_solver
 from ..report import footnotes
-from ..settings import DAM, HYDRO, PY, SOLVER_SETS
+from ..settings import DAM, HYDRO, HYDRO_SETS, PY, SOLVER_SETS
 
 
 def pmps_has_key(key):
@@ -21,7 +21,7 @@ def sec_solver(b):
               "dam_8mm")]
     for l0 in S["solver_hydro_l0"]:
         cases.append((f"tank, {mm(l0)} mm", HYDRO,
-                      [f"particles.l0={l0:g}", f"time.end={S['solver_hydro_end']:g}"],
+                      [f"particles.l0={l0:g}", f"time.end={S['solver_hydro_end']:g}", *HYDRO_SETS],
                       f"tank_{tag(l0)}"))
     sets_ = [(n, o, []) for n, o in SOLVER_SETS]
     warm = pmps_has_key("solver.warm_start")

@@ -5,7 +5,7 @@ from ..fmt import f, mm, table, tag
 from ..metrics import dam_metrics, energy_metrics
 from ..plots import plot_stress_energy
 from ..report import footnotes
-from ..settings import DAM, HYDRO
+from ..settings import DAM, HYDRO, HYDRO_SETS
 
 
 def sec_stress(b):
@@ -15,7 +15,8 @@ def sec_stress(b):
     runs = []
     runs.append((f"still tank {mm(S['still_l0'])} mm, {S['still_end']:g} s",
                  b.run("stress_still_20s", HYDRO, [f"particles.l0={S['still_l0']:g}",
-                                                   f"time.end={S['still_end']:g}", dens])))
+                                                   f"time.end={S['still_end']:g}", dens,
+                                                   *HYDRO_SETS])))
     for l0 in S["courant_l0"]:
         for c in S["courants"]:
             runs.append((f"dam break {mm(l0)} mm, courant {c:g}",
@@ -27,13 +28,13 @@ def sec_stress(b):
             runs.append((f"still tank, jitter {j:g} l0, seed {seed}",
                          b.run(f"stress_jitter_{j:g}_seed{seed}".replace(".", "p"), HYDRO,
                                [f"particles.jitter={j:g}", f"particles.seed={seed}",
-                                f"time.end={S['jitter_end']:g}", dens])))
+                                f"time.end={S['jitter_end']:g}", dens, *HYDRO_SETS])))
     runs.append(("tank resized to 1.2 m wide", b.run("stress_wide_tank", HYDRO, [
         "walls.0.upper=[1.2,0.4]", "fluid.0.upper=[1.2,0.3]", "domain.upper=[1.26,0.5]",
-        f"time.end={S['shape_end']:g}", dens])))
+        f"time.end={S['shape_end']:g}", dens, *HYDRO_SETS])))
     runs.append(("tall narrow tank: 0.2 m wide, water 0.4 m deep", b.run("stress_tall_tank", HYDRO, [
         "walls.0.upper=[0.2,0.5]", "fluid.0.upper=[0.2,0.4]", "domain.upper=[0.26,0.6]",
-        "probes.0.position=[0.1,0.0]", f"time.end={S['shape_end']:g}", dens])))
+        "probes.0.position=[0.1,0.0]", f"time.end={S['shape_end']:g}", dens, *HYDRO_SETS])))
     rows = []
     for label, r in runs:
         dam_metrics(r)

@@ -18,7 +18,7 @@ def sec_hydro(b):
         for l0 in S["hydro_l0"]:
             r = b.run(f"hydro_{preset}_{tag(l0)}", HYDRO,
                       [f"particles.l0={l0:g}", f"time.end={S['hydro_end']:g}",
-                       f"scheme.preset={preset}"], ranks=2)
+                       f"scheme.preset={preset}", "time.settle=0"], ranks=2)
             hydro_metrics(r, win)
             res[preset].append((l0, r))
     rows = []

@@ -194,8 +194,11 @@ class Scheme:
     default names the presets takes it from scheme.preset when the file leaves it out."""
     preset: str = key(choice(*PRESETS), "improved",
                       "Where the keys left out take their values (the scheme keys below and "
-                      "time.courant): improved (the paper's scheme, docs/schemes.md) or "
-                      "original (Koshizuka & Oka 1996 with its safeguards).")
+                      "time.courant): improved (the paper's scheme, docs/schemes.md), "
+                      "still_water (improved for water that comes to rest: no shifting, "
+                      "the free surface's normal fit and depth, an artificial viscosity; "
+                      "docs/validation.md, \"Still tank\") or original (Koshizuka & Oka "
+                      "1996 with its safeguards).")
     kernel: str = key(choice("mps", "wendland"), None,
                       "Weight function: mps, w = re/r - 1 (Koshizuka & Oka), or wendland, "
                       "w = (1 - r/re)^4 (1 + 4 r/re).")
@@ -216,6 +219,13 @@ class Scheme:
                             "neighbour's difference scaled by min(10, 1 + d_wall/d_fluid) "
                             "(Morris et al. 1997): no slip at the surface (viscous start-up "
                             "flows, cases/verify).")
+    artificial_viscosity: float = key("float0+", None, "c of a viscosity at the particle "
+                                      "scale added to physics.viscosity: nu_art = c l0 "
+                                      "sqrt(|g| l0), so its damping rate at the particle scale "
+                                      "(about nu_art/l0^2) goes as sqrt(|g|/l0), the rate at "
+                                      "which the modes of water at rest grow, and nu_art "
+                                      "vanishes as l0^1.5; still water settles with it "
+                                      "(docs/validation.md, \"Still tank\"); 0 = off.")
     wall_pressure: str = key(choice("ppe", "corners", "extrapolated", "dynamic"), None,
                              "single_layer: pressure of the active, free wall particles used "
                              "by the gradient and written out: ppe, their own PPE row's "
@@ -290,15 +300,23 @@ class Scheme:
                                   "uncorrected form is used, so with 0.85 the truncated rows "
                                   "under the free surface keep eq. 4 (and so does a singular "
                                   "C_i, det below 1e-9, whatever this is).")
-    surface_gradient: str = key(choice("full", "normal"), "full", "The pressure gradient of "
-                                "the free-surface fluid particles: full, as the gradient key "
-                                "computes it; normal, only its component along the surface "
-                                "normal, the unit vector of the concentration gradient over "
-                                "re_n (P = 0 along a free surface, so its gradient there is "
-                                "normal to it): the surface row's central repulsion no longer "
-                                "buckles it sideways, and a still tank moves less "
-                                "(docs/validation.md, \"Still tank\"); it raises the dam "
-                                "break's residual height error.")
+    surface_gradient: str = key(choice("full", "normal", "normal_fit"), None, "The pressure "
+                                "gradient of the free-surface fluid particles: full, as the "
+                                "gradient key computes it; normal, only its component along "
+                                "the surface normal, the unit vector of the concentration "
+                                "gradient over re_n (P = 0 along a free surface, so its "
+                                "gradient there is normal to it): the surface row's central "
+                                "repulsion no longer buckles it sideways; normal_fit, the "
+                                "normal times dP/dn by least squares along it, exact for the "
+                                "linear field under a flat surface, which eq. 4 over the half "
+                                "neighbourhood gets about half of (docs/validation.md, "
+                                "\"Still tank\"); both raise the dam break's residual "
+                                "height error.")
+    surface_depth: float = key("float0+", None, "How far outside the free-surface particles "
+                               "the free surface lies: their Dirichlet value is this depth "
+                               "times max(dP/dn, 0) along their normal, from the last step's "
+                               "pressure (0.5: the surface half a spacing above the top row, "
+                               "as the water's volume puts it); 0 = P = 0 on them.", "l0")
     regularisation: str = key(Stage("regularisation"), None, "Particle regularisation, a "
                               "change of position after the correction.")
     xsph_epsilon: float = key("float0+", 0.05, "epsilon of the xsph regularisation.")

@@ -8,6 +8,7 @@ from .. import operators as ops
 from ..ppe import PressureSolver
 from .pressure import ppe_rows
 from .registry import register
+from .surface import normal_derivatives, unit_normals
 
 
 class _Gradient:
@@ -100,23 +101,31 @@ class Balanced(_Gradient):
 
 
 class SurfaceNormal:
-    """scheme.surface_gradient normal: the free-surface fluid rows keep only the normal
-    component of their pressure gradient, the normal being the unit vector of the
-    concentration gradient over re_n (walls included).  On a free surface P = 0, so its
+    """scheme.surface_gradient normal and normal_fit: a free-surface fluid row's pressure
+    gradient along its normal alone (surface.unit_normals).  On a free surface P = 0, so its
     gradient there has no tangential part; the central repulsion eq. 4 puts on a surface
     particle resting on the row below would otherwise push it sideways (docs/validation.md,
-    "Still tank")."""
+    "Still tank").  normal keeps the normal component of the gradient key's value; normal_fit
+    takes dP/dn by least squares along the normal (operators.normal_derivative), exact for
+    the linear field under a flat surface, where eq. 4 over the half neighbourhood gives
+    about half of it."""
 
     @classmethod
     def build(cls, setup):
-        return cls(setup) if setup.scheme.surface_gradient == "normal" else None
+        return None if setup.scheme.surface_gradient == "full" else cls(setup)
 
     def __init__(self, setup):
         self.c = setup.c
+        self.fit = setup.scheme.surface_gradient == "normal_fit"
 
     def __call__(self, st, g):
         c = self.c
         rows = st.fluid_owned & st.surface
-        normal = ops.concentration_gradient(st.x, st.near.ptr, st.near.idx, st.n, st.in_ppe,
-                                            c.re_n, c.kernel, c.n0, rows)
-        return ops.normal_part(g, normal, rows)
+        if not self.fit:
+            n, _ = unit_normals(st, c, rows)
+            return ops.normal_part(g, n, rows)
+        (p,) = st.exchange(st.p)
+        dn, n, ok = normal_derivatives(st, c, p, rows)
+        out = g.copy()
+        out[ok] = dn[ok, None] * n[ok]
+        return out

@@ -13,6 +13,7 @@ import numba
 import numpy as np
 
 from ..ppe import PressureSolver
+from .surface import depth_pressure
 
 
 @dataclass
@@ -33,6 +34,7 @@ class Pressure:
         case, c = setup.case, setup.c
         self.c, self.dist, self.timers = c, setup.dist, setup.timers
         self.compressibility = case.scheme.compressibility
+        self.surface_depth = case.scheme.surface_depth * case.l0    # [m]; 0: P = 0 there
         self.memory = case.scheme.compressibility_memory    # needs compressibility (rules)
         self.warm_start = case.solver.warm_start
         self.solver = PressureSolver(setup.dist.comm_for_petsc(), case.solver.prefix,
@@ -59,6 +61,10 @@ class Pressure:
         unknown = self.number(st.in_ppe_owned)
         rows = unknown >= 0
         fixed = st.p_fixed     # Dirichlet values other than 0 (None: all 0)
+        if self.surface_depth > 0.0:
+            at_depth = depth_pressure(st, c, surface, self.surface_depth)
+            fixed = at_depth if fixed is None else np.where(st.fluid_owned & surface,
+                                                            at_depth, fixed)
         for _attempt in range(2):
             if fixed is None:
                 unk, dirichlet = st.exchange(unknown, surface)
@@ -86,7 +92,7 @@ class Pressure:
         guess = np.where(free, st.parts.p, 0.0)[rows] if self.warm_start else None
         # no P = 0 row anywhere (a periodic flow without a free surface): the rows sum to
         # zero and P is fixed only up to a constant, which the solver is told
-        singular = (self.compressibility == 0.0 and fixed is None
+        singular = (self.compressibility == 0.0 and st.p_fixed is None
                     and not self.dist.any((rows & surface).any()))
         with self.timers.phase("solve"):
             sol, its = self.solver.solve(int(rows.sum()), ptr, cols, vals, b, guess,

@@ -38,10 +38,16 @@ class Constants:
             dim=case.dim, l0=l0, re_n=s.re_n * l0, re_lap=s.re_lap * l0,
             re_max=max(s.re_n, s.re_lap) * l0, kernel=KERNELS[s.kernel],
             n0=n0, n0_lap=n0_lap, lam=lam, lap_coef=2.0 * case.dim / (lam * n0_lap),
-            rho=case.physics.density, nu=case.physics.viscosity,
+            rho=case.physics.density, nu=case.physics.viscosity + artificial_viscosity(case),
             gravity=np.array(case.physics.gravity, dtype=float),
             origin=np.array(case.domain.lower, dtype=float),
             periodic=_periodicity(case.domain))
+
+
+def artificial_viscosity(case):
+    """scheme.artificial_viscosity's nu_art = c l0 sqrt(|g| l0) [m^2/s]."""
+    g = float(np.linalg.norm(case.physics.gravity))
+    return case.scheme.artificial_viscosity * case.l0 * np.sqrt(g * case.l0)
 
 
 def _periodicity(domain):

@@ -61,3 +61,36 @@ class NoSurface(_Rule):
         return np.zeros(st.n, dtype=bool)
 
     flags = __call__
+
+
+def unit_normals(st, c, rows):
+    """The free-surface normal of the rows ``rows``: the unit vector of the concentration
+    gradient over re_n (walls included), pointing into the water; zero where that gradient
+    is (a particle with no neighbour), and ``ok`` marks the rows that have one."""
+    g = ops.concentration_gradient(st.x, st.near.ptr, st.near.idx, st.n, st.in_ppe, c.re_n,
+                                   c.kernel, c.n0, rows)
+    size = np.sqrt((g ** 2).sum(axis=1))
+    ok = rows & (size > 0.0)
+    n = np.zeros_like(g)
+    n[ok] = g[ok] / size[ok, None]
+    return n, ok
+
+
+def normal_derivatives(st, c, p, rows):
+    """dP/dn of the rows ``rows`` along their unit normals (operators.normal_derivative over
+    re_n), ``p`` the pressure of every local particle, ghosts included; and the normals."""
+    n, ok = unit_normals(st, c, rows)
+    dn = ops.normal_derivative(st.x, p, st.near.ptr, st.near.idx, st.n, st.in_ppe, c.re_n,
+                               c.kernel, n, ok)
+    return dn, n, ok
+
+
+def depth_pressure(st, c, surface, depth):
+    """scheme.surface_depth: the Dirichlet value of each free-surface fluid row, the pressure
+    ``depth`` [m] under a free surface that lies that far outside it, depth max(dP/dn, 0)
+    with dP/dn from the last step's pressure at the current positions (0 on the first
+    step, and on rows that are not free-surface fluid rows)."""
+    rows = st.fluid_owned & surface
+    (p_old,) = st.exchange(st.parts.p)
+    dn, _, _ = normal_derivatives(st, c, p_old, rows)
+    return np.where(rows, depth * np.maximum(dn, 0.0), 0.0)
