@@ -51,6 +51,7 @@ class LocalState:
         self.surface = None             # Dirichlet (P = 0) flags of the owned rows
         self.p_fixed = None             # Dirichlet values where not 0 (an outlet's buffer)
         self.p = None                   # pressure of the owned rows
+        self.p_local = None             # with the ghosts' (local_pressure), once final
         self.system = None              # the assembled PPE (pmps.stages.pressure.System)
 
     def exchange(self, *owned, positions=False):
@@ -59,6 +60,13 @@ class LocalState:
         with self.timers.phase("exchange"):
             ghosts = self.halo.update(*owned, positions=positions)
         return [np.concatenate([o, g]) for o, g in zip(owned, ghosts)]
+
+    def local_pressure(self):
+        """The final pressure of every local particle, ghosts included (collective the first
+        time a step asks: after the solve, the wall pressure and the clamp)."""
+        if self.p_local is None:
+            (self.p_local,) = self.exchange(self.p)
+        return self.p_local
 
     def search(self, skin):
         """One cell search per step at x^t: candidates within re_max + skin (they serve the

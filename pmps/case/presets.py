@@ -5,32 +5,30 @@ case file gives (or a rule derives) wins.  The keys named here must be declared 
 default None in :mod:`.schema`.
 """
 
+# the paper's scheme (single layer, step+relax, two-radius rule, Wendland) with the
+# changes docs/schemes.md measured: corrected gradient, near-surface wall rule, shifting,
+# re_lap 3.1
+_IMPROVED = {
+    "scheme": dict(kernel="wendland", wall_model="single_layer", source="step+relax",
+                   relaxation=1.0, surface_rule="two_radius", regularisation="shifting",
+                   clamp_negative=False, collision=False, gradient="corrected",
+                   wall_surface="near_surface", re_lap=3.1, wall_pressure="corners",
+                   surface_gradient="full", surface_depth=0.0, artificial_viscosity=0.0),
+    "time": dict(courant=0.6),
+}
+
 PRESETS = {
-    # the paper's scheme (single layer, step+relax, two-radius rule, Wendland) with the
-    # changes docs/schemes.md measured: corrected gradient, near-surface wall rule,
-    # shifting, re_lap 3.1
-    "improved": {
-        "scheme": dict(kernel="wendland", wall_model="single_layer", source="step+relax",
-                       relaxation=1.0, surface_rule="two_radius", regularisation="shifting",
-                       clamp_negative=False, collision=False, gradient="corrected",
-                       wall_surface="near_surface", re_lap=3.1,
-                       wall_pressure="corners", surface_gradient="full", surface_depth=0.0,
-                       artificial_viscosity=0.0),
-        "time": dict(courant=0.6),
-    },
+    "improved": _IMPROVED,
     # the improved scheme for water that comes to rest (a still tank): no shifting, whose
     # standing shifts at the surface and the floor keep the water moving; the free-surface
     # rows' dP/dn fitted along their normal, the surface half a spacing above them; a
     # viscosity at the particle scale against the rest state's growing modes
     # (docs/validation.md, "Still tank")
     "still_water": {
-        "scheme": dict(kernel="wendland", wall_model="single_layer", source="step+relax",
-                       relaxation=1.0, surface_rule="two_radius", regularisation="none",
-                       clamp_negative=False, collision=False, gradient="corrected",
-                       wall_surface="near_surface", re_lap=3.1,
-                       wall_pressure="corners", surface_gradient="normal_fit",
-                       surface_depth=0.5, artificial_viscosity=0.3),
-        "time": dict(courant=0.6),
+        "scheme": dict(_IMPROVED["scheme"], regularisation="none",
+                       surface_gradient="normal_fit", surface_depth=0.5,
+                       artificial_viscosity=0.3),
+        "time": dict(_IMPROVED["time"]),
     },
     # Koshizuka & Oka (1996) with the safeguards of method.md section 8
     "original": {

@@ -16,8 +16,7 @@ class _Gradient:
         self.s, self.c = setup.scheme, setup.c
 
     def pressure(self, st):
-        (p,) = st.exchange(st.p)
-        return p
+        return st.local_pressure()
 
 
 @register("gradient", "original")
@@ -124,8 +123,7 @@ class SurfaceNormal:
         if not self.fit:
             n, _ = unit_normals(st, c, rows)
             return ops.normal_part(g, n, rows)
-        (p,) = st.exchange(st.p)
-        dn, n, ok = normal_derivatives(st, c, p, rows)
+        dn, n, ok = normal_derivatives(st, c, st.local_pressure(), rows)
         out = g.copy()
         out[ok] = dn[ok, None] * n[ok]
         return out
