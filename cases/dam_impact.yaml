@@ -43,6 +43,9 @@ scheme:
   alpha: 0.1                 # a softer step term than the preset's 0.2: the wall's loads and
                              # probes converge better and jump less; the floor under the
                              # collapsing column gets noisier, so dam_break*.yaml keep 0.2
+  surface_ramp: 4            # a PPE row goes between P = 0 and its Laplacian over 4 steps when
+                             # its surface flag flips: the impact's largest jumps came with
+                             # such flips
 time:
   end: 1.0
   dt_max: 1.0e-3

@@ -33,6 +33,7 @@ def initial_particles(case, dist, frame=None, generated=None) -> Particles:
         u = initial_velocity(case, x, kind, getattr(generated, "region", None), wall)
         p, surface = np.zeros(len(x)), np.zeros(len(x), bool)
         p_slow, accel = np.zeros(len(x)), np.zeros((len(x), width))
+        wet = np.full(len(x), np.nan)
     else:
         wall = frame_walls(case, frame, x, kind, wall)
         gid, kind = frame["id"].astype(np.int64), frame["kind"].astype(np.int8)
@@ -41,10 +42,13 @@ def initial_particles(case, dist, frame=None, generated=None) -> Particles:
         p_slow = frame.get("pressure_slow", np.zeros(len(x)))
         accel = frame.get("acceleration")
         accel = np.zeros((len(x), width)) if accel is None else accel
+        wet = frame.get("surface_weight")
+        wet = np.full(len(x), np.nan) if wet is None else wet
     dist.cuts = _initial_cuts(x, dist)
     mine = dist.owner(x) == dist.rank
     return Particles(x[mine].copy(), u[mine].copy(), p[mine].copy(), kind[mine], gid[mine],
-                     surface[mine].copy(), wall[mine], p_slow[mine].copy(), accel[mine].copy())
+                     surface[mine].copy(), wall[mine], p_slow[mine].copy(), accel[mine].copy(),
+                     wet[mine].copy())
 
 
 def initial_velocity(case, x, kind, region=None, wall=None):

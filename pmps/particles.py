@@ -73,8 +73,11 @@ class Particles:
     # (N, d) acceleration over the last step [m/s^2] where scheme.wall_pressure dynamic
     # reads it (acceleration_width), else (N, 0): not carried
     accel: np.ndarray = field(default=None)
+    # (N,) weight of the particle's PPE row against P = 0 (scheme.surface_ramp): 1 in the
+    # PPE, 0 at P = 0; NaN: none yet (it takes its flag's)
+    wet: np.ndarray = field(default=None)
 
-    FIELDS = ("x", "u", "p", "kind", "gid", "surface", "wall", "p_slow", "accel")
+    FIELDS = ("x", "u", "p", "kind", "gid", "surface", "wall", "p_slow", "accel", "wet")
 
     def __post_init__(self):
         if self.surface is None:
@@ -85,6 +88,8 @@ class Particles:
             self.p_slow = np.zeros(len(self.p))
         if self.accel is None:
             self.accel = np.zeros((len(self.p), 0))
+        if self.wet is None:
+            self.wet = np.full(len(self.p), np.nan)
 
     @property
     def n(self):
@@ -118,11 +123,12 @@ class Particles:
         idx = slice(None) if idx is None else idx
         return np.column_stack([self.x[idx], self.u[idx], self.p[idx], self.kind[idx],
                                 self.gid[idx], self.surface[idx], self.wall[idx],
-                                self.p_slow[idx], self.accel[idx]]).astype(np.float64)
+                                self.p_slow[idx], self.wet[idx],
+                                self.accel[idx]]).astype(np.float64)
 
     @staticmethod
     def unpack(buf, dim, accel_width):
-        buf = buf.reshape(-1, 2 * dim + 6 + accel_width)
+        buf = buf.reshape(-1, 2 * dim + 7 + accel_width)
         return Particles(np.ascontiguousarray(buf[:, :dim]),
                          np.ascontiguousarray(buf[:, dim:2 * dim]),
                          buf[:, 2 * dim].copy(),
@@ -131,7 +137,8 @@ class Particles:
                          buf[:, 2 * dim + 3].astype(bool),
                          buf[:, 2 * dim + 4].astype(np.int32),
                          buf[:, 2 * dim + 5].copy(),
-                         np.ascontiguousarray(buf[:, 2 * dim + 6:]))
+                         np.ascontiguousarray(buf[:, 2 * dim + 7:]),
+                         buf[:, 2 * dim + 6].copy())
 
     @staticmethod
     def concat(parts, dim):

@@ -12,7 +12,7 @@ def _parts(n, accel_width, seed=0):
                      rng.choice([FLUID, WALL, INFLOW], n).astype(np.int8),
                      rng.permutation(10 * n)[:n].astype(np.int64),
                      rng.random(n) < 0.3, rng.integers(-1, 3, n).astype(np.int32),
-                     rng.random(n), accel)
+                     rng.random(n), accel, rng.random(n))
 
 
 def test_pack_then_unpack_gives_every_field_back_with_or_without_the_acceleration():

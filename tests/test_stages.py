@@ -223,3 +223,55 @@ def test_artificial_viscosity_adds_c_l0_sqrt_g_l0(comm):
     dist = Distributor(comm, axis=case.parallel.axis)
     st = Stepper(case, dist, initial_particles(case, dist))
     assert st.prediction.viscous and st.c.nu == pytest.approx(0.3 * l0 * np.sqrt(9.81 * l0))
+
+
+def test_ramp_weights_step_towards_the_flags_over_the_ramps_steps():
+    """scheme.surface_ramp K: a row's weight moves by 1/K a step towards 0 (a surface row)
+    or 1 (in the PPE), from its flag's own value the first time; no PPE row: 0."""
+    from pmps.stages.pressure import ramp_weights
+    last = np.array([np.nan, np.nan, 1.0, 1.0, 0.0, 0.5, 0.9, 0.5])
+    surface = np.array([True, False, False, True, False, True, False, False])
+    rows = np.array([True, True, True, True, True, True, True, False])
+    np.testing.assert_allclose(ramp_weights(last, surface, rows, 4),
+                               [0.0, 1.0, 1.0, 0.75, 0.25, 0.25, 1.0, 0.0])
+    # a surface row from 1 reaches P = 0 in exactly K steps, and comes back in K
+    w = np.array([1.0])
+    for k in range(4):
+        w = ramp_weights(w, np.array([True]), np.array([True]), 4)
+    assert w[0] == 0.0
+    for k in range(4):
+        w = ramp_weights(w, np.array([False]), np.array([True]), 4)
+    assert w[0] == 1.0
+
+
+def test_a_ramping_row_is_its_laplacian_row_plus_a_diagonal_penalty(comm):
+    """With scheme.surface_ramp the first step is the step without it (the weights start
+    at the flags'); a row of weight w between 0 and 1 differs from its PPE row only by
+    (1 - w)/w times the Dirichlet diagonal on the diagonal, and holds a pressure between
+    P = 0 and its own."""
+    plain, ramped = stepper(comm, 1), stepper(comm, 1, surface_ramp=4)
+    np.testing.assert_array_equal(plain.state.p, ramped.state.p)
+    assert np.all(ramped.parts.wet[ramped.parts.surface] == 0.0)
+    # one row well inside the water half way in: weight 0.25 + 1/4 = 0.5 in the next step
+    x = ramped.parts.x
+    inner = np.flatnonzero(ramped.parts.fluid & ~ramped.parts.surface)
+    i = inner[np.argmin(np.abs(x[inner, 0] - x[inner, 0].mean()) + np.abs(x[inner, 1] - 0.05))]
+    gid = ramped.parts.gid[i]
+    ramped.parts.wet[i] = 0.25
+    plain.step(), ramped.step()
+    a, b = plain.state, ramped.state
+    ka = int(np.flatnonzero(a.parts.gid == gid)[0])
+    kb = int(np.flatnonzero(b.parts.gid == gid)[0])
+    assert b.parts.wet[kb] == 0.5
+    ra, rb = a.system, b.system
+
+    def row(sy, k):     # {global column: value} of local particle k's row
+        r = int(np.searchsorted(np.flatnonzero(sy.rows), k))
+        lo, hi = sy.ptr[r], sy.ptr[r + 1]
+        return dict(zip(sy.cols[lo:hi].tolist(), sy.vals[lo:hi].tolist()))
+    da, db = row(ra, ka), row(rb, kb)
+    c = ramped.c
+    diag_a, diag_b = da.pop(int(ra.unknown[ka])), db.pop(int(rb.unknown[kb]))
+    assert diag_b - diag_a == pytest.approx(c.lap_coef * c.n0_lap, rel=1e-9)
+    assert da.keys() == db.keys()
+    assert 0.0 < b.p[kb] < a.p[ka]

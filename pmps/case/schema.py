@@ -317,6 +317,15 @@ class Scheme:
                                "times max(dP/dn, 0) along their normal, from the last step's "
                                "pressure (0.5: the surface half a spacing above the top row, "
                                "as the water's volume puts it); 0 = P = 0 on them.", "l0")
+    surface_ramp: int = key("int0+", 0, "Steps over which a PPE row goes between P = 0 and "
+                            "its Laplacian when its free-surface flag (or a wall particle's "
+                            "activity) changes: each row carries a weight w, stepped by 1/K "
+                            "towards 1 (in the PPE) or 0 (P = 0) every step, and a row with "
+                            "0 < w < 1 is its Laplacian row plus the diagonal penalty "
+                            "(1 - w)/w times the Dirichlet diagonal, so a flag that flips "
+                            "moves the pressure over K steps instead of one (the impacts' "
+                            "step-to-step jumps come with such flips: docs/validation.md, "
+                            "'Impact on the far wall'); 0 = off, a flag acts at once.")
     regularisation: str = key(Stage("regularisation"), None, "Particle regularisation, a "
                               "change of position after the correction.")
     xsph_epsilon: float = key("float0+", 0.05, "epsilon of the xsph regularisation.")

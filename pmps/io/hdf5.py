@@ -38,7 +38,7 @@ from ..particles import acceleration_width
 
 FIELDS = ("position", "velocity", "pressure", "kind", "id", "surface")
 # written in every frame since, read when present: older files' frames lack them
-OPTIONAL = ("wall", "pressure_slow", "acceleration")
+OPTIONAL = ("wall", "pressure_slow", "acceleration", "surface_weight")
 # room kept free beside a frame (its metadata, probes.csv, summary.json, closing the file)
 SPARE_BYTES = 256 * 1024
 
@@ -56,10 +56,11 @@ class StateFile:
         self.dist = dist
         # the fields of this run's frames: the running mean of P only where
         # scheme.compressibility_memory keeps one, the acceleration where the wall
-        # pressure uses it
+        # pressure uses it, the PPE rows' weights where scheme.surface_ramp ramps them
         scheme = case_dict.get("scheme", {})
         kept = {"pressure_slow": scheme.get("compressibility_memory") is not None,
-                "acceleration": acceleration_width(scheme.get("wall_pressure"), dim) > 0}
+                "acceleration": acceleration_width(scheme.get("wall_pressure"), dim) > 0,
+                "surface_weight": bool(scheme.get("surface_ramp"))}
         self.fields = FIELDS + tuple(k for k in OPTIONAL if kept.get(k, True))
         parallel = h5py.get_config().mpi and dist.size > 1
         if dist.size > 1 and not h5py.get_config().mpi:
@@ -136,7 +137,8 @@ class StateFile:
         data = {"position": parts.x, "velocity": parts.u, "pressure": parts.p,
                 "kind": parts.kind.astype(np.int8), "id": parts.gid.astype(np.int64),
                 "surface": parts.surface.astype(np.uint8), "wall": parts.wall.astype(np.int32),
-                "pressure_slow": parts.p_slow, "acceleration": parts.accel}
+                "pressure_slow": parts.p_slow, "acceleration": parts.accel,
+                "surface_weight": parts.wet}
         for key in self.fields:
             a = np.ascontiguousarray(data[key])
             ds = g.create_dataset(key, shape=(total,) + a.shape[1:], dtype=a.dtype)

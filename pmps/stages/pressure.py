@@ -36,6 +36,7 @@ class Pressure:
         self.compressibility = case.scheme.compressibility
         self.surface_depth = case.scheme.surface_depth * case.l0    # [m]; 0: P = 0 there
         self.memory = case.scheme.compressibility_memory    # needs compressibility (rules)
+        self.ramp = case.scheme.surface_ramp      # steps of a row's way in or out; 0: at once
         self.warm_start = case.solver.warm_start
         self.solver = PressureSolver(setup.dist.comm_for_petsc(), case.solver.prefix,
                                      case.solver.options, case.solver.reuse_preconditioner)
@@ -54,6 +55,7 @@ class Pressure:
         it becomes a surface particle."""
         c = self.c
         surface = st.surface
+        dirichlet_diag = c.lap_coef * c.n0_lap
         # kappa rho / dt^2 with the step the limits chose, as the pull: a step shortened to
         # land on an output time would otherwise lower the pressure with it (where the
         # term outweighs the Laplacian, P - P_slow goes as the source times dt^2)
@@ -65,22 +67,37 @@ class Pressure:
             at_depth = depth_pressure(st, c, surface, self.surface_depth)
             fixed = at_depth if fixed is None else np.where(st.fluid_owned & surface,
                                                             at_depth, fixed)
+        # the rows at P = 0: the surface's, or with the ramp those whose weight reached 0
+        at_zero, penalty = surface, None
+        if self.ramp:
+            wet = ramp_weights(st.parts.wet, surface, rows, self.ramp)
+            at_zero = rows & (wet == 0.0)
+            part = rows & (wet > 0.0) & (wet < 1.0)
+            penalty = np.where(part, dirichlet_diag * (1.0 - wet) / np.where(part, wet, 1.0), 0.0)
+            diag_extra = diag_extra + penalty
         for _attempt in range(2):
             if fixed is None:
-                unk, dirichlet = st.exchange(unknown, surface)
+                unk, dirichlet = st.exchange(unknown, at_zero)
             else:
-                unk, dirichlet, fixed_local = st.exchange(unknown, surface, fixed)
+                unk, dirichlet, fixed_local = st.exchange(unknown, at_zero, fixed)
             with self.timers.phase("assembly"):
                 ptr, cols, vals, diag_w = ppe_rows(
                     st.w_lap, st.wide.ptr, st.wide.idx, st.n, unk, dirichlet, st.in_ppe,
-                    c.lap_coef, diag_extra, c.lap_coef * c.n0_lap)
-            isolated = (diag_w == 0.0) & ~surface[rows] & (self.compressibility == 0.0)
+                    c.lap_coef, diag_extra, dirichlet_diag)
+            isolated = (diag_w == 0.0) & ~at_zero[rows] & (self.compressibility == 0.0)
             if not self.dist.any(isolated.any()):
                 break
-            surface = surface.copy()
-            surface[np.flatnonzero(rows)[isolated]] = True
-        free = rows & ~surface
+            lone = np.flatnonzero(rows)[isolated]
+            surface, at_zero = surface.copy(), at_zero.copy()
+            surface[lone] = at_zero[lone] = True
+            if self.ramp:
+                wet[lone], penalty[lone], diag_extra[lone] = 0.0, 0.0, 0.0
+        if self.ramp:
+            st.parts.wet = wet
+        free = rows & ~at_zero
         b = np.where(free, rhs, 0.0)
+        if penalty is not None and fixed is not None:
+            b += penalty * np.where(np.isfinite(fixed), fixed, 0.0)
         if self.memory is not None:
             # the term kappa rho (P - P_slow)/dt^2: its P_slow part on the right
             b += np.where(free, diag_extra * st.parts.p_slow, 0.0)
@@ -93,7 +110,8 @@ class Pressure:
         # no P = 0 row anywhere (a periodic flow without a free surface): the rows sum to
         # zero and P is fixed only up to a constant, which the solver is told
         singular = (self.compressibility == 0.0 and st.p_fixed is None
-                    and not self.dist.any((rows & surface).any()))
+                    and not self.dist.any((rows & at_zero).any())
+                    and not (self.ramp and self.dist.any((penalty > 0.0).any())))
         with self.timers.phase("solve"):
             sol, its = self.solver.solve(int(rows.sum()), ptr, cols, vals, b, guess,
                                          same_layout=st.same_layout, constant_null=singular)
@@ -105,6 +123,19 @@ class Pressure:
             keep = np.exp(-st.dt / self.memory)
             st.parts.p_slow = keep * st.parts.p_slow + (1.0 - keep) * p
         return p, surface
+
+
+def ramp_weights(last, surface, rows, steps):
+    """scheme.surface_ramp: the PPE rows' weights after this step's flags ``surface``, from
+    the last step's ``last`` (NaN: none yet, so the flag's own, 0 or 1), each moved by
+    1/steps towards 1 (in the PPE) or 0 (P = 0, a surface row); rows without a PPE row
+    (``rows`` False) are at 0, so a wall particle the water reaches comes in over the steps
+    too."""
+    fresh = np.isnan(last)
+    target = np.where(surface, 0.0, 1.0)
+    step = np.where(surface, -1.0, 1.0) / steps
+    wet = np.where(fresh, target, np.clip(np.where(fresh, 0.0, last) + step, 0.0, 1.0))
+    return np.where(rows, wet, 0.0)
 
 
 @numba.njit(cache=True)
