@@ -179,3 +179,23 @@ def test_a_restart_carries_the_acceleration_the_wall_pressure_uses(tmp_path):
         assert np.abs(_by_id(x, "acceleration") - acc).max() < 1e-4 * np.abs(acc).max()
         assert np.abs(_by_id(x, "position") - _by_id(y, "position")).max() < 1e-7
     assert read_frames(tmp_path / "straight" / "state.h5")[0]["acceleration"] is not None
+
+
+def test_a_restart_carries_the_ppe_rows_weights_of_the_surface_ramp(tmp_path):
+    """scheme.surface_ramp gives every PPE row a weight between P = 0 and its Laplacian:
+    the frames hold it (surface_weight), rows on their way part-way, and a restart goes on
+    from it, following the straight run; without the key the frames leave it out."""
+    keys = ("--set", "scheme.surface_ramp=4") + SHORT
+    a, b = _stopped_and_straight(tmp_path, 0.04, 0.08, keys)
+    fa, fb = read_frames(a / "state.h5"), read_frames(b / "state.h5")
+    on_way = 0
+    for x, y in zip(fa[1:], fb[1:]):
+        w = _by_id(y, "surface_weight")
+        assert np.all((w >= 0.0) & (w <= 1.0))
+        on_way += int(((w > 0.0) & (w < 1.0)).sum())
+        assert np.array_equal(_by_id(x, "surface_weight"), w)
+        assert np.abs(_by_id(x, "position") - _by_id(y, "position")).max() < 1e-7
+    assert on_way > 0
+    c = tmp_path / "plain"
+    assert _pmps(DAM, "--out", c, "--set", "time.end=0.02", *SHORT).returncode == 0
+    assert read_frames(c / "state.h5")[-1]["surface_weight"] is None

@@ -59,7 +59,7 @@ class Pressure:
         # kappa rho / dt^2 with the step the limits chose, as the pull: a step shortened to
         # land on an output time would otherwise lower the pressure with it (where the
         # term outweighs the Laplacian, P - P_slow goes as the source times dt^2)
-        diag_extra = np.full(st.n, self.compressibility * c.rho / st.dt_nominal ** 2)
+        compress = np.full(st.n, self.compressibility * c.rho / st.dt_nominal ** 2)
         unknown = self.number(st.in_ppe_owned)
         rows = unknown >= 0
         fixed = st.p_fixed     # Dirichlet values other than 0 (None: all 0)
@@ -67,14 +67,16 @@ class Pressure:
             at_depth = depth_pressure(st, c, surface, self.surface_depth)
             fixed = at_depth if fixed is None else np.where(st.fluid_owned & surface,
                                                             at_depth, fixed)
-        # the rows at P = 0: the surface's, or with the ramp those whose weight reached 0
-        at_zero, penalty = surface, None
+        # the rows at P = 0: the surface's, or with the ramp those whose weight reached 0;
+        # a row on its way (0 < w < 1) has the penalty (1 - w)/w times the Dirichlet
+        # diagonal towards its Dirichlet value
+        at_zero, penalty, diag_extra = surface, None, compress
         if self.ramp:
             wet = ramp_weights(st.parts.wet, surface, rows, self.ramp)
             at_zero = rows & (wet == 0.0)
-            part = rows & (wet > 0.0) & (wet < 1.0)
-            penalty = np.where(part, dirichlet_diag * (1.0 - wet) / np.where(part, wet, 1.0), 0.0)
-            diag_extra = diag_extra + penalty
+            on = wet > 0.0                      # 0 off the rows (ramp_weights)
+            penalty = np.where(on, dirichlet_diag * (1.0 - wet) / np.where(on, wet, 1.0), 0.0)
+            diag_extra = compress + penalty
         for _attempt in range(2):
             if fixed is None:
                 unk, dirichlet = st.exchange(unknown, at_zero)
@@ -91,19 +93,20 @@ class Pressure:
             surface, at_zero = surface.copy(), at_zero.copy()
             surface[lone] = at_zero[lone] = True
             if self.ramp:
-                wet[lone], penalty[lone], diag_extra[lone] = 0.0, 0.0, 0.0
+                wet[lone], penalty[lone] = 0.0, 0.0
+                diag_extra = compress + penalty
         if self.ramp:
             st.parts.wet = wet
         free = rows & ~at_zero
         b = np.where(free, rhs, 0.0)
         if penalty is not None and fixed is not None:
-            b += penalty * np.where(np.isfinite(fixed), fixed, 0.0)
+            b += penalty * fixed
         if self.memory is not None:
             # the term kappa rho (P - P_slow)/dt^2: its P_slow part on the right
-            b += np.where(free, diag_extra * st.parts.p_slow, 0.0)
+            b += np.where(free, compress * st.parts.p_slow, 0.0)
         if fixed is not None:
             b += dirichlet_rhs(st.w_lap, st.wide.ptr, st.wide.idx, st.n, unk, dirichlet,
-                               st.in_ppe, fixed_local, c.lap_coef, c.lap_coef * c.n0_lap)
+                               st.in_ppe, fixed_local, c.lap_coef, dirichlet_diag)
         b = b[rows]
         st.system = System(unk, dirichlet, rows, ptr, cols, vals, b)
         guess = np.where(free, st.parts.p, 0.0)[rows] if self.warm_start else None
@@ -111,7 +114,7 @@ class Pressure:
         # zero and P is fixed only up to a constant, which the solver is told
         singular = (self.compressibility == 0.0 and st.p_fixed is None
                     and not self.dist.any((rows & at_zero).any())
-                    and not (self.ramp and self.dist.any((penalty > 0.0).any())))
+                    and not (penalty is not None and self.dist.any((penalty > 0.0).any())))
         with self.timers.phase("solve"):
             sol, its = self.solver.solve(int(rows.sum()), ptr, cols, vals, b, guess,
                                          same_layout=st.same_layout, constant_null=singular)
@@ -131,11 +134,9 @@ def ramp_weights(last, surface, rows, steps):
     1/steps towards 1 (in the PPE) or 0 (P = 0, a surface row); rows without a PPE row
     (``rows`` False) are at 0, so a wall particle the water reaches comes in over the steps
     too."""
-    fresh = np.isnan(last)
     target = np.where(surface, 0.0, 1.0)
-    step = np.where(surface, -1.0, 1.0) / steps
-    wet = np.where(fresh, target, np.clip(np.where(fresh, 0.0, last) + step, 0.0, 1.0))
-    return np.where(rows, wet, 0.0)
+    moved = np.clip(np.nan_to_num(last) + (2.0 * target - 1.0) / steps, 0.0, 1.0)
+    return np.where(rows, np.where(np.isnan(last), target, moved), 0.0)
 
 
 @numba.njit(cache=True)
