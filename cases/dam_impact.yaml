@@ -46,6 +46,9 @@ scheme:
   surface_ramp: 4            # a PPE row goes between P = 0 and its Laplacian over 4 steps when
                              # its surface flag flips: the impact's largest jumps came with
                              # such flips
+  step_fall: 0.9             # the source terms' reference step falls by at most 10 % a step:
+                             # a step the Courant limit halves at once (a particle thrown out
+                             # of the impact) no longer doubles the step term's pressure
 time:
   end: 1.0
   dt_max: 1.0e-3

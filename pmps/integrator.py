@@ -89,6 +89,8 @@ class Stepper:
             next_id = int(dist.max(parts.gid.max() + 1 if parts.n else 0))
         self.ids = GlobalIds(dist, next_id)
         self.t, self.step_count, self.dt = 0.0, 0, case.time.dt_max
+        # scheme.step_fall: the source terms' reference step of the last step (None: none yet)
+        self.step_fall, self.dt_ref = case.scheme.step_fall, None
         # times within t_tol of each other are one (a step landing on an output time)
         self.t_tol = 1.0e-6 * case.time.dt_max
         self._landing = None
@@ -142,6 +144,7 @@ class Stepper:
         self.parts.u[self.parts.fluid] = 0.0
         self.parts.accel[self.parts.fluid] = 0.0
         self.t, self.step_count, self.extra_searches = 0.0, 0, 0
+        self.dt_ref = None
         # the summary's tallies and phase times are the run's (summary.json "settle": these)
         for tally in (self.pressure.iterations, getattr(self.gradient, "iterations", None),
                       self.timers.total):
@@ -161,6 +164,9 @@ class Stepper:
         step of :meth:`settle`."""
         self._landing = None
         nominal = self.dt
+        if self.step_fall is not None and self.dt_ref is not None:
+            nominal = max(nominal, self.step_fall * self.dt_ref)   # scheme.step_fall
+        self.dt_ref = nominal
         if until:
             self.dt, self._landing = step_towards(self.t, self.dt, until, self.t_tol)
         st = self._local_state()                       # slabs, halo, ghosts, lists at x^t

@@ -29,7 +29,9 @@ class LocalState:
         self.halo = halo
         self.timers = timers
         self.dt = dt                    # this step's time step [s]
-        # the step the limits chose, before it was shortened to land on an output time
+        # the step the source terms are scaled by: the step the limits chose, before it was
+        # shortened to land on an output time (with scheme.step_fall, falling by at most
+        # that factor a step)
         self.dt_nominal = dt
         self.t = 0.0                    # the time at the step's start [s]
         self.settling = False           # a step of time.settle, before t = 0

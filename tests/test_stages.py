@@ -106,6 +106,34 @@ def test_the_pull_does_not_jump_on_a_step_shortened_to_land(comm):
     np.testing.assert_allclose(st.source(s) - half, 4 * a_full, rtol=1e-9, atol=1e-9)
 
 
+def test_step_fall_keeps_the_reference_step_and_the_step_terms_pressure(comm):
+    """scheme.step_fall f: the reference step the source terms are scaled by follows the
+    limits' step up at once and down by at most f a step.  At a step cut to half of it the
+    pull's part of b is the same, and the step term's weight is scaled by dt over it, so the
+    same n* - n^t gives twice the full step's part of b (four times without the key):
+    the same rate of compression, over half the step, the same pressure."""
+    st = stepper(comm, 2, preset="improved", step_fall=0.9)
+    ref = st.dt_ref
+    assert ref == pytest.approx(st.state.dt_nominal)
+    st.dt = 0.5 * ref                                   # the Courant limit cuts the step
+    st.step()
+    assert st.state.dt_nominal == pytest.approx(0.9 * ref) and st.state.dt == 0.5 * ref
+    st.dt = 2.0 * ref                                   # and it follows up at once
+    st.step()
+    assert st.state.dt_nominal == 2.0 * ref
+    s = st.state
+    s.dt_nominal = s.dt = 1e-3
+    s.n_star = s.n_start.copy()                         # alpha part off: the pull alone
+    pull = st.source(s)
+    s.n_star = s.n_start + 1e-3
+    step_term = st.source(s) - pull
+    s.dt = 0.5e-3
+    s.n_star = s.n_start.copy()
+    np.testing.assert_allclose(st.source(s), pull, rtol=1e-12, atol=0)
+    s.n_star = s.n_start + 1e-3
+    np.testing.assert_allclose(st.source(s) - pull, 2 * step_term, rtol=1e-9, atol=1e-9)
+
+
 def test_gamma_step_makes_the_pull_independent_of_the_step(comm):
     """scheme.gamma_step: the pull's part of b is gamma/gamma_step^2 (rho/n0)(n^t - n0)
     whatever this step's dt and the step the limits chose; without it, gamma/dt^2."""

@@ -254,6 +254,15 @@ class Scheme:
                                    "does not grow as the step shrinks (docs/schemes.md, \"The "
                                    "pull and the time step\"); default: gamma at every step the "
                                    "limits choose.", "s")
+    step_fall: float | None = key("fraction", None, "step+relax, mixed and div+relax: the "
+                                  "reference step of the source terms follows the step the "
+                                  "limits chose up at once and down by at most this factor a "
+                                  "step; the pull and the compressibility take it for the "
+                                  "chosen step and the step term's weight is scaled by dt "
+                                  "over it, so a step the Courant limit cuts at once (a "
+                                  "particle thrown out of an impact) does not raise the step "
+                                  "term's and the pull's pressure with it (docs/schemes.md, "
+                                  "\"Steps that land\"); default: the chosen step itself.")
     relax_smoothing: bool = key("bool", False, "step+relax, mixed and div+relax: the gamma "
                                 "term uses the Shepard average of n^t - n0 over the "
                                 "non-surface fluid neighbours within re_lap instead of the "

@@ -2,7 +2,9 @@
 section 3), scheme.source.  b = (rho/dt^2) S / n0 with the S of each class's ``doc``;
 the pull gamma (n^t - n0) is scaled by the step the limits chose (``dt_nominal``), not by
 a step shortened to land on an output time (docs/schemes.md, "Steps that land"), or with
-scheme.gamma_step by a fixed step, so that its pressure does not depend on dt.
+scheme.gamma_step by a fixed step, so that its pressure does not depend on dt; with
+scheme.step_fall that step falls by at most that factor a step, and the step term's weight
+is scaled by dt over it.
 
 A class lists in ``needs`` what the step must compute for it: ``n_start`` is n^t, the
 number density at the step's start.
@@ -57,6 +59,12 @@ class _Relaxed(_Source):
         ratio = (st.dt / (s.gamma_step or st.dt_nominal)) ** 2
         return np.where(st.fluid_owned, ratio * s.gamma * err, 0.0)
 
+    def step_share(self, st):
+        """The step term's weight's factor: dt over the reference step with scheme.step_fall
+        (the step term's pressure, about its rate of compression over that step, then does
+        not jump when the Courant limit cuts the step at once), else 1."""
+        return st.dt / st.dt_nominal if self.s.step_fall is not None else 1.0
+
     def divergence(self, st):
         """<div u*> of the owned rows at r* (re_n)."""
         c = self.c
@@ -73,7 +81,8 @@ class StepRelax(_Relaxed):
     doc = "alpha (n* - n^t) + gamma (n^t - n0) on fluid, alpha (n* - n^t) on walls"
 
     def __call__(self, st):
-        return self.scale(st) * (self.s.alpha * (st.n_star - st.n_start) + self.relax(st))
+        a = self.s.alpha * self.step_share(st)
+        return self.scale(st) * (a * (st.n_star - st.n_start) + self.relax(st))
 
 
 @register("source", "mixed")
@@ -82,7 +91,8 @@ class Mixed(_Relaxed):
 
     def __call__(self, st):
         div = self.divergence(st)
-        return self.scale(st) * (-st.dt * self.c.n0 * div + self.relax(st))
+        a = self.step_share(st)
+        return self.scale(st) * (-a * st.dt * self.c.n0 * div + self.relax(st))
 
 
 @register("source", "div+relax")
@@ -91,4 +101,5 @@ class DivRelax(_Relaxed):
 
     def __call__(self, st):
         div = self.divergence(st)
-        return self.scale(st) * (-self.s.alpha * st.dt * self.c.n0 * div + self.relax(st))
+        a = self.s.alpha * self.step_share(st)
+        return self.scale(st) * (-a * st.dt * self.c.n0 * div + self.relax(st))
