@@ -203,12 +203,14 @@ def high_pass_rms(t, v, window):
     return float(np.sqrt(np.mean((v - running_mean(t, v, window)) ** 2)))
 
 
-def impact_figures(t, v, impact, plateau=None, smooth=0.005):
+def impact_figures(t, v, impact, plateau=None, smooth=0.005, rise=0.9):
     """Figures of one history v(t) (a wall probe's pressure, a wall force) over an impact:
     ``impact`` = (t0, t1), the window of the impact [s]; ``plateau`` = (t2, t3), a window
     where it holds a level (the run-up), or None.  Returns a dict:
 
     - peak, t_peak: the sample of largest magnitude in the impact window (its sign kept);
+    - t_rise: the first time in the window |v| reaches ``rise`` |peak| (the rise's end; a
+      load whose maximum is a plateau has a t_peak the plateau's noise picks, a t_rise not);
     - jump: the largest step-to-step change |v[k+1] - v[k]| within the window over |peak|
       (a spike of one sample scores about 1, a resolved rise well below);
     - peak_smooth: the peak of the ``smooth``-second running mean over the window;
@@ -217,7 +219,7 @@ def impact_figures(t, v, impact, plateau=None, smooth=0.005):
     - plateau: the mean of the samples in the plateau window (nan without one)."""
     t, v = np.asarray(t, float), np.asarray(v, float)
     w = (t >= impact[0]) & (t <= impact[1])
-    out = dict(peak=float("nan"), t_peak=float("nan"), jump=float("nan"),
+    out = dict(peak=float("nan"), t_peak=float("nan"), t_rise=float("nan"), jump=float("nan"),
                peak_smooth=float("nan"), noise=float("nan"), impulse=float("nan"),
                plateau=float("nan"))
     if w.sum() >= 2:
@@ -226,6 +228,7 @@ def impact_figures(t, v, impact, plateau=None, smooth=0.005):
         peak = float(vw[k])
         mean = running_mean(tw, vw, smooth)
         out.update(peak=peak, t_peak=float(tw[k]),
+                   t_rise=float(tw[np.argmax(np.abs(vw) >= rise * abs(peak))]),
                    jump=float(np.abs(np.diff(vw)).max() / abs(peak)) if peak else float("nan"),
                    peak_smooth=float(mean[np.argmax(np.abs(mean))]),
                    noise=float(np.sqrt(np.mean((vw - mean) ** 2))),

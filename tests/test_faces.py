@@ -98,6 +98,8 @@ def test_impact_figures_of_a_smooth_and_a_spiky_impact():
     figs = impact_figures(t, v, (0.09, 0.2), (0.3, 0.4))
     assert figs["peak"] == pytest.approx(1200, rel=1e-3)
     assert figs["t_peak"] == pytest.approx(0.11, abs=1e-3)
+    # 90 % of 1200 at t = 0.1 + 0.009 (1080 of 1200 on the rise to 0.11; the decay starts there)
+    assert figs["t_rise"] == pytest.approx(0.109, abs=6e-4)
     assert figs["jump"] == pytest.approx(60 / 1200, rel=0.02)       # 60 Pa per sample
     assert figs["plateau"] == pytest.approx(200, rel=1e-3)
     # the integral: 10 ms rising to 1200 (6), 1000 * 0.02 * (1 - e^-4.5) of decay, 200 * 0.09
@@ -109,6 +111,7 @@ def test_impact_figures_of_a_smooth_and_a_spiky_impact():
     spiky[k] *= 3
     s = impact_figures(t, spiky, (0.09, 0.2), (0.3, 0.4))
     assert s["peak"] == pytest.approx(3 * v[k])
+    assert s["t_rise"] == pytest.approx(t[k])     # nothing else reaches 90 % of the spike
     assert s["jump"] == pytest.approx((3 * v[k] - v[k - 1]) / (3 * v[k]), rel=1e-9)
     assert s["peak_smooth"] < 0.6 * s["peak"] and s["noise"] > 10 * figs["noise"]
     # a negative load (a moment of the other sign) keeps its sign

@@ -32,7 +32,7 @@ JITTER = 1e-6             # the lattices' jitter, in l0 (round-off-level perturb
 # the issue's targets: jump below 20 % of the peak; between the two finest l0 the peak
 # within 10 %, its time within 2 %, plateaus, loads and impulses within 10 %
 TARGETS = {"jump": 0.20, "peak": 0.10, "t_peak": 0.02, "plateau": 0.10, "impulse": 0.10}
-FIGURES = ("peak", "t_peak", "jump", "peak_smooth", "noise", "plateau", "impulse")
+FIGURES = ("peak", "t_peak", "t_rise", "jump", "peak_smooth", "noise", "plateau", "impulse")
 
 
 def run_figures(run_dir):
@@ -70,8 +70,9 @@ def ensemble(runs):
 
 
 def _mark(v, k):
-    """' ✗' where v is off the target k: a jump must be below it, the rest within it."""
-    ok = v < TARGETS[k] if k == "jump" else v <= TARGETS[k]
+    """' ✗' where v is off the target k: a jump must be below it, the rest within it
+    (none where v is nan: a run too short for the plateau)."""
+    ok = math.isnan(v) or (v < TARGETS[k] if k == "jump" else v <= TARGETS[k])
     return "" if ok else " ✗"
 
 
@@ -85,10 +86,12 @@ def tables(groups):
             for name, (s, unit, g) in figs.items():
                 rows.append([mm(l0), "—" if lattice is None else str(lattice), name, unit,
                              f(g["peak"] / s, ".3g"), f(g["t_peak"], ".4f"),
+                             f(g["t_rise"], ".4f"),
                              f(g["jump"], ".2f") + _mark(g["jump"], "jump"),
                              f(g["peak_smooth"] / s, ".3g"), f(g["noise"] / s, ".3g"),
                              f(g["plateau"] / s, ".3g"), f(g["impulse"] / s, ".4g")])
-    txt = [table(["l0 [mm]", "lattice", "column", "unit", "peak", "t_peak [s]", "jump / peak",
+    txt = [table(["l0 [mm]", "lattice", "column", "unit", "peak", "t_peak [s]", "t_rise [s]",
+                  "jump / peak",
                   f"peak of {SMOOTH * 1000:g} ms mean", "noise RMS", "plateau",
                   "impulse [unit × s]"], rows)]
     means = [(runs[0][0], len(runs), ensemble(runs)) for runs in groups]
@@ -99,12 +102,13 @@ def tables(groups):
             for name, (s, unit, m, sp, jmax) in figs.items():
                 ens.append([mm(l0), str(n), name, f"{f(m['peak'] / s, '.3g')} ({sp['peak']:.0%})",
                             f"{f(m['t_peak'], '.4f')} ({sp['t_peak']:.1%})",
+                            f"{f(m['t_rise'], '.4f')} ({sp['t_rise']:.1%})",
                             f"{f(m['jump'], '.2f')}{_mark(m['jump'], 'jump')} / "
                             f"{f(jmax, '.2f')}{_mark(jmax, 'jump')}",
                             f(m["plateau"] / s, ".3g"), f(m["impulse"] / s, ".4g")])
         txt.append("Over the lattices of each l0: the mean (in brackets the range, max − "
                    "min, over the mean), and for the jump the mean / the largest:\n")
-        txt.append(table(["l0 [mm]", "lattices", "column", "peak", "t_peak [s]",
+        txt.append(table(["l0 [mm]", "lattices", "column", "peak", "t_peak [s]", "t_rise [s]",
                           "jump / peak", "plateau", "impulse"], ens))
     conv = []
     for (l0a, _, a), (l0b, _, b) in zip(means, means[1:]):
@@ -115,14 +119,15 @@ def tables(groups):
 
             def rel(k, ga=ga, gb=gb):
                 v = abs(ga[k] - gb[k]) / abs(gb[k]) if gb[k] else float("nan")
-                return f(v, ".3f") + _mark(v, k)
+                return f(v, ".3f") + (_mark(v, k) if k in TARGETS else "")
             conv.append([f"{mm(l0a)} → {mm(l0b)}", name, rel("peak"), rel("t_peak"),
-                         rel("plateau"), rel("impulse")])
+                         rel("t_rise"), rel("plateau"), rel("impulse")])
     if conv:
         if several:
             txt.append("From one l0 to the next, of the lattices' means:\n")
         txt.append(table(["l0 [mm]", "column", "|Δ peak| / peak", "|Δ t_peak| / t_peak",
-                          "|Δ plateau| / plateau", "|Δ impulse| / impulse"], conv))
+                          "|Δ t_rise| / t_rise", "|Δ plateau| / plateau",
+                          "|Δ impulse| / impulse"], conv))
     orders = []
     for (l0a, _, a), (l0b, _, b), (l0c, _, c) in zip(means, means[1:], means[2:]):
         for name in a:
@@ -130,12 +135,13 @@ def tables(groups):
                 g = [a[name][2], b[name][2], c[name][2]]
                 orders.append([f"{mm(l0a)}, {mm(l0b)}, {mm(l0c)}", name] + [
                     f(richardson_order(*(x[k] for x in g), l0a / l0b), ".2f")
-                    for k in ("peak", "t_peak", "plateau", "impulse")])
+                    for k in ("peak", "t_peak", "t_rise", "plateau", "impulse")])
     if orders:
         txt.append("Observed order of each figure from its three values (Richardson: "
                    "log(|f1 − f2| / |f2 − f3|) / log(l0 ratio); — where the differences do "
                    "not shrink monotonically):\n")
-        txt.append(table(["l0 [mm]", "column", "peak", "t_peak", "plateau", "impulse"], orders))
+        txt.append(table(["l0 [mm]", "column", "peak", "t_peak", "t_rise", "plateau", "impulse"],
+                         orders))
     return txt
 
 
@@ -170,7 +176,8 @@ def sec_impact(b):
            f"3, 15, 30, 80 mm, the far wall's load and moment about its foot), 2 ranks, to "
            f"{S['impact_end']:g} s, a probes.csv row every step, each l0 on {lattices}. "
            f"Impact window "
-           f"{WINDOW[0]}-{WINDOW[1]} s: the peak (largest sample), its time, the largest "
+           f"{WINDOW[0]}-{WINDOW[1]} s: the peak (largest sample), its time, the first time "
+           "it reaches 90 % of the peak (t_rise, the rise's end), the largest "
            f"step-to-step change over the peak (target < {TARGETS['jump']:.0%}), the peak of "
            f"the {SMOOTH * 1000:g} ms running mean, the RMS about it, the integral over the "
            f"window (impulse); plateau: the mean over {PLATEAU[0]}-{PLATEAU[1]} s. Probes "
