@@ -15,7 +15,8 @@
 #   launch/run cases/dam_impact.yaml --set particles.l0=0.002 --out runs/dam_impact_2mm
 #   .venv/bin/python -m pmps plot runs/dam_impact                      # histories with noise
 #   .venv/bin/python -m benchmarks.impact runs/dam_impact runs/dam_impact_2mm
-#   (launch/bench --impact: 8, 4 and 2 mm on three lattices each, their means compared)
+#   (launch/bench --impact: 8, 4 and 2 mm on three lattices each, their means compared; add
+#    --setting 'impact_l0=[0.004,0.002,0.001]' --setting impact_end=0.36 for 4, 2 and 1 mm)
 name: dam_impact
 domain:
   lower: [-0.05, -0.05]
